@@ -20,9 +20,9 @@ import time
 from pathlib import Path
 
 from uvms_dyn.errors import SimulationDiverged
-from uvms_dyn.report import METHODS, reproduce
-from uvms_dyn.scenario import load_scenario, with_duration
-from uvms_dyn.simulate import simulate
+from uvms_dyn.experiment.scenario import load_scenario, with_duration
+from uvms_dyn.experiment.simulate import simulate
+from uvms_dyn.reproduce.report import METHODS, reproduce
 
 
 def real_time_factor(scenario, method):

@@ -25,9 +25,9 @@ import pinocchio as pin
 import scipy.linalg
 
 from uvms_dyn import load_arm
-from uvms_dyn.actuator import ActuatorBank
-from uvms_dyn.dynamics import ActuatedPlant, Plant
-from uvms_dyn.integrate import rk4_step
+from uvms_dyn.plant.actuator import ActuatorBank
+from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
+from uvms_dyn.plant.integrate import rk4_step
 
 STEP = 1e-3  # plant step [s]
 RK4_REAL_AXIS_LIMIT = 2.785  # |λ h| on the negative real axis where RK4 stops being stable

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from uvms_dyn.errors import UvmsError
-from uvms_dyn.model import ArmModel, load_arm
+from uvms_dyn.plant.arm import ArmModel, load_arm
 
 
 def model_summary(arm: ArmModel) -> dict[str, Any]:
@@ -134,10 +134,10 @@ def _command_model(args: argparse.Namespace) -> int:
 
 def _command_run(args: argparse.Namespace) -> int:
     from uvms_dyn.errors import SimulationDiverged, SimulationInterrupted
-    from uvms_dyn.report import metrics_table, playback_page, run_figure
-    from uvms_dyn.scenario import load_scenario, with_duration
-    from uvms_dyn.simulate import simulate
-    from uvms_dyn.trajectory import write_run
+    from uvms_dyn.experiment.record import write_run
+    from uvms_dyn.experiment.scenario import load_scenario, with_duration
+    from uvms_dyn.experiment.simulate import simulate
+    from uvms_dyn.reproduce.report import metrics_table, playback_page, run_figure
 
     scenario = load_scenario(args.scenario, args.set)
     if args.duration is not None:
@@ -174,7 +174,7 @@ def _command_run(args: argparse.Namespace) -> int:
 
 
 def _command_reproduce(args: argparse.Namespace) -> int:
-    from uvms_dyn.report import reproduce
+    from uvms_dyn.reproduce.report import reproduce
 
     text, _ = reproduce(args.out, quick=args.quick, force=args.force, jobs=args.jobs)
     print(text)
@@ -183,7 +183,7 @@ def _command_reproduce(args: argparse.Namespace) -> int:
 
 
 def _command_bounds(args: argparse.Namespace) -> int:
-    from uvms_dyn import bounds
+    from uvms_dyn.analysis import bounds
 
     orders = bounds.parse_orders(args.orders)
     omegas = bounds.parse_omegas(args.omegas) if args.omegas else list(bounds.DEFAULT_OMEGAS)

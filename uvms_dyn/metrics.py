@@ -393,9 +393,9 @@ def run_metrics(scenario: Any, arrays: Mapping[str, np.ndarray]) -> dict[str, An
     the controller reports Ĥ, the RMS of Ĥ − H_true over the window.
 
     Args:
-        scenario: The :class:`~uvms_dyn.scenario.Scenario` of the run.
+        scenario: The :class:`~uvms_dyn.experiment.scenario.Scenario` of the run.
         arrays: The record's arrays ``t``, ``eta``, ``eta_des``, ``eta_ddot``, ``U``,
-            ``H_hat`` (shapes as in :mod:`uvms_dyn.trajectory`).
+            ``H_hat`` (shapes as in :mod:`uvms_dyn.experiment.record`).
     """
     t = arrays["t"]
     start, end = scenario.window

@@ -117,10 +117,10 @@ def view_live(
     """
     from uvms_control import registered
 
-    from uvms_dyn.scenario import load_scenario, with_duration
-    from uvms_dyn.simulate import simulate
-    from uvms_dyn.trajectory import write_run
-    from uvms_dyn.water import make_current
+    from uvms_dyn.experiment.record import write_run
+    from uvms_dyn.experiment.scenario import load_scenario, with_duration
+    from uvms_dyn.experiment.simulate import simulate
+    from uvms_dyn.plant.water import make_current
 
     scenario = load_scenario(scenario_path, overrides)
     if duration is not None:

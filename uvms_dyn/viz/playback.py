@@ -24,7 +24,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from uvms_dyn.errors import InputError, RunRecordError, UvmsError, ViewerError
-from uvms_dyn.model import ArmModel, load_arm
+from uvms_dyn.plant.arm import ArmModel, load_arm
 from uvms_dyn.viz.backend import CommandRecorder, import_meshcat, standalone_html
 from uvms_dyn.viz.scene import ArmScene, send_poses
 
@@ -130,7 +130,7 @@ def make_playback(
 
 
 def playback_from_record(record: Any, where: str = "run") -> Playback:
-    """The playback of a run record (:class:`uvms_dyn.trajectory.RunRecord`).
+    """The playback of a run record (:class:`uvms_dyn.experiment.record.RunRecord`).
 
     A diverged run is replayed up to its last finite sample. The current is
     rebuilt from the run's scenario (``water.current``), so that the arrow
@@ -143,7 +143,7 @@ def playback_from_record(record: Any, where: str = "run") -> Playback:
     Raises:
         RunRecordError: no finite sample, or a current that cannot be rebuilt.
     """
-    from uvms_dyn.water import make_current
+    from uvms_dyn.plant.water import make_current
 
     finite = np.isfinite(record.q).all(axis=1) & np.isfinite(record.q_des).all(axis=1)
     count = int(np.argmin(finite)) if not finite.all() else finite.size
@@ -168,7 +168,7 @@ def playback_from_record(record: Any, where: str = "run") -> Playback:
 
 
 def load_playback(run_dir: str | Path) -> tuple[Playback, ArmModel]:
-    """Read a run directory (see :mod:`uvms_dyn.trajectory`) for playback.
+    """Read a run directory (see :mod:`uvms_dyn.experiment.record`) for playback.
 
     Returns:
         The playback (see :func:`playback_from_record`) and the arm the run
@@ -178,7 +178,7 @@ def load_playback(run_dir: str | Path) -> tuple[Playback, ArmModel]:
         RunRecordError: not a run directory, missing or malformed fields, no
             finite sample, or an arm or current that cannot be rebuilt.
     """
-    from uvms_dyn.trajectory import load_run
+    from uvms_dyn.experiment.record import load_run
 
     record = load_run(run_dir)
     where = Path(run_dir)

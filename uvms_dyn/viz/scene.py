@@ -1,6 +1,6 @@
 """The arm's meshcat scene: arm, ghost arm, AUV, pool, current and force arrows, tip trail.
 
-:class:`ArmScene` turns an :class:`~uvms_dyn.model.ArmModel` into meshcat
+:class:`ArmScene` turns an :class:`~uvms_dyn.plant.arm.ArmModel` into meshcat
 objects and a configuration into node transforms. Computing the transforms
 (:meth:`ArmScene.poses`) needs only Pinocchio; drawing needs meshcat, imported
 lazily. The same transforms drive the live view (sent to a server) and the
@@ -36,7 +36,7 @@ import numpy as np
 import pinocchio as pin
 
 from uvms_dyn.errors import InputError, ViewerError
-from uvms_dyn.model import ArmModel
+from uvms_dyn.plant.arm import ArmModel
 from uvms_dyn.validate import vector
 from uvms_dyn.viz.backend import import_meshcat
 

@@ -1,0 +1,148 @@
+"""The run directory: written atomically, refused when it exists, read back field by field."""
+
+from __future__ import annotations
+
+import json
+import tomllib
+
+import numpy as np
+import pytest
+
+from uvms_dyn.errors import RunRecordError
+from uvms_dyn.experiment.record import (
+    ARRAY_FIELDS,
+    FILES,
+    RunRecord,
+    load_run,
+    provenance,
+    write_run,
+)
+
+
+def synthetic_record(samples=50, seed=3, diverged=False):
+    rng = np.random.default_rng(seed)
+    nv, n = 5, 4
+
+    def block(width):
+        return rng.normal(size=(samples, width))
+
+    U, eta_ddot = block(n), block(n)
+    return RunRecord(
+        t=np.arange(samples) * 0.01,
+        joint_names=np.array(["neck", "shoulder", "elbow", "wrist", "claw"]),
+        controlled_joints=np.array(["neck", "shoulder", "elbow", "wrist"]),
+        q=block(nv),
+        q_dot=block(nv),
+        q_ddot=block(nv),
+        q_des=block(nv),
+        eta=block(n),
+        eta_dot=block(n),
+        eta_ddot=eta_ddot,
+        eta_des=block(n),
+        eta_des_dot=block(n),
+        eta_des_ddot=block(n),
+        U=U,
+        tau=block(n),
+        H_true=U - eta_ddot,
+        H_hat=np.full((samples, n), np.nan),
+        rho_hat=block(n),
+        s=block(n),
+        diverged=diverged,
+        status="diverged: test" if diverged else "completed",
+        controller="pid",
+        scenario={"name": "synthetic", "arm": {"urdf": "/x/arm.urdf"}, "simulation": {"seed": 7}},
+        provenance=provenance(7, ["uvms", "run", "synthetic"]),
+        metrics={"overshoot": [0.1, np.nan, 0.3, 0.4], "ok": True},
+    )
+
+
+def test_write_and_load_round_trip(tmp_path):
+    record = synthetic_record()
+    written = write_run(record, tmp_path / "run")
+    assert written.path == tmp_path / "run"
+    assert sorted(p.name for p in (tmp_path / "run").iterdir()) == sorted(FILES)
+    loaded = load_run(tmp_path / "run")
+    for name in ARRAY_FIELDS:
+        np.testing.assert_array_equal(getattr(loaded, name), getattr(record, name), err_msg=name)
+    assert loaded.controller == "pid"
+    assert loaded.scenario == record.scenario
+    assert loaded.provenance["seed"] == 7
+    assert loaded.provenance["command"] == "uvms run synthetic"
+    assert set(loaded.provenance["packages"]) >= {"numpy", "pin", "uvms-dyn"}
+    assert loaded.metrics == {"overshoot": [0.1, None, 0.3, 0.4], "ok": True}
+    assert loaded.diverged is False and loaded.status == "completed"
+    # Only the directory holds files: no temporary sibling was left behind.
+    assert [p.name for p in tmp_path.iterdir()] == ["run"]
+
+
+def test_npz_loads_without_pickle_and_index_is_small(tmp_path):
+    write_run(synthetic_record(diverged=True), tmp_path / "run")
+    with np.load(tmp_path / "run" / "trajectory.npz", allow_pickle=False) as stored:
+        assert set(stored.files) == set(ARRAY_FIELDS)
+        assert stored["status"].dtype.kind == "U"
+        assert bool(stored["diverged"])
+    index = json.loads((tmp_path / "run" / "run.json").read_text())
+    assert index == {
+        "controller": "pid",
+        "scenario": "synthetic",
+        "arm_urdf": "/x/arm.urdf",
+        "samples": 50,
+        "duration_s": pytest.approx(0.49),
+        "status": "diverged: test",
+        "diverged": True,
+    }
+    scenario = tomllib.loads((tmp_path / "run" / "scenario.toml").read_text())
+    assert scenario["provenance"]["git_revision"]
+
+
+def test_existing_directory_is_refused_unless_forced(tmp_path):
+    target = tmp_path / "run"
+    write_run(synthetic_record(seed=1), target)
+    with pytest.raises(RunRecordError, match="already exists"):
+        write_run(synthetic_record(seed=2), target)
+    np.testing.assert_array_equal(load_run(target).q, synthetic_record(seed=1).q)
+    write_run(synthetic_record(seed=2), target, force=True)
+    np.testing.assert_array_equal(load_run(target).q, synthetic_record(seed=2).q)
+    assert [p.name for p in tmp_path.iterdir()] == ["run"]
+
+
+def test_failure_while_writing_leaves_nothing(tmp_path):
+    def broken_figures(record, folder):
+        (folder / "half.png").write_bytes(b"")
+        raise RuntimeError("figure failed")
+
+    with pytest.raises(RuntimeError, match="figure failed"):
+        write_run(synthetic_record(), tmp_path / "run", figures=broken_figures)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_figures_are_written_into_the_run(tmp_path):
+    def figures(record, folder):
+        assert record.path == tmp_path / "run"
+        (folder / "angles.png").write_bytes(b"png")
+
+    write_run(synthetic_record(), tmp_path / "run", figures=figures)
+    assert (tmp_path / "run" / "angles.png").read_bytes() == b"png"
+
+
+def test_load_errors(tmp_path):
+    with pytest.raises(RunRecordError, match="does not exist"):
+        load_run(tmp_path / "nothing")
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(RunRecordError, match=r"missing .*trajectory\.npz"):
+        load_run(tmp_path / "empty")
+    write_run(synthetic_record(), tmp_path / "run")
+    arrays = dict(np.load(tmp_path / "run" / "trajectory.npz"))
+    del arrays["H_true"]
+    np.savez(tmp_path / "run" / "trajectory.npz", **arrays)
+    with pytest.raises(RunRecordError, match=r"missing arrays \['H_true'\]"):
+        load_run(tmp_path / "run")
+    arrays["H_true"] = np.zeros((3, 4))
+    np.savez(tmp_path / "run" / "trajectory.npz", **arrays)
+    with pytest.raises(RunRecordError, match=r"'H_true' has shape \(3, 4\), expected \(50, 4\)"):
+        load_run(tmp_path / "run")
+    arrays["H_true"] = np.zeros((50, 4))
+    np.savez(tmp_path / "run" / "trajectory.npz", **arrays)
+    (tmp_path / "run" / "run.json").write_text("{")
+    with pytest.raises(RunRecordError, match="unreadable metadata"):
+        load_run(tmp_path / "run")

@@ -1,0 +1,438 @@
+"""The plant: identities of the joint-space model, the reference implementation, MuJoCo."""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import tempfile
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from lxml import etree
+
+from tests.support.reference_plant import (
+    ARM_NAMES,
+    ReferencePlant,
+    arm_by_name,
+    random_state,
+    without_drag,
+)
+from uvms_dyn.errors import InputError, ModelError
+from uvms_dyn.plant import kernels
+from uvms_dyn.plant.dynamics import Plant, chain_layout
+from uvms_dyn.plant.integrate import rk4_solve
+from uvms_dyn.plant.water import Water
+
+CURRENT = np.array([0.25, -0.15, 0.1])
+
+
+def plant_with_current(name: str) -> Plant:
+    arm = arm_by_name(name)
+    return Plant(arm, Water.from_arm(arm, current=CURRENT))
+
+
+def scale_of(*arrays: np.ndarray) -> float:
+    return max(1.0, *(float(np.abs(a).max()) for a in arrays))
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_kernel_kinematics_match_pinocchio(name):
+    arm = arm_by_name(name)
+    plant = Plant(arm)
+    rng = np.random.default_rng(1)
+    model, data = plant.model, plant.data
+    for _ in range(5):
+        q, v = random_state(arm, rng)
+        rotation, position, twist, bias, jacobian = kernels.chain_kinematics(
+            plant._chain, plant._tree, q, v, arm.nv
+        )
+        pin.forwardKinematics(model, data, q, v, np.zeros(arm.nv))
+        pin.computeJointJacobians(model, data, q)
+        for j in range(1, model.njoints):
+            np.testing.assert_allclose(rotation[j - 1], data.oMi[j].rotation, atol=1e-12)
+            np.testing.assert_allclose(position[j - 1], data.oMi[j].translation, atol=1e-12)
+            np.testing.assert_allclose(twist[j - 1], data.v[j].vector, atol=1e-12)
+            np.testing.assert_allclose(bias[j - 1], data.a[j].vector, atol=1e-12)
+            local = pin.getJointJacobian(model, data, j, pin.LOCAL)
+            np.testing.assert_allclose(jacobian[j - 1], local, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_plant_matches_rnea_reference_with_current(name):
+    """T2 and the whole model against the spec's rnea-with-fext method (H-frame wrenches)."""
+    plant = plant_with_current(name)
+    arm = plant.arm
+    reference = ReferencePlant(arm, plant.water.density, plant.water.gravity)
+    rng = np.random.default_rng(2)
+    for _ in range(10):
+        q, v = random_state(arm, rng)
+        qdd = rng.standard_normal(arm.nv)
+        tau = 5.0 * rng.standard_normal(arm.nv)
+        terms = plant.terms(q, v)
+        parts = reference.generalized(q, v, CURRENT)
+        for field in ("added_mass", "drag", "buoyancy"):
+            expected = parts[field]
+            np.testing.assert_allclose(
+                getattr(terms, field), expected, rtol=1e-9, atol=1e-9 * scale_of(expected)
+            )
+        expected_mass = reference.mass_matrix(q)
+        np.testing.assert_allclose(
+            terms.mass, expected_mass, rtol=1e-9, atol=1e-12 * scale_of(expected_mass)
+        )
+        expected_bias = reference.bias(q, v, CURRENT)
+        np.testing.assert_allclose(
+            plant.bias(q, v), expected_bias, rtol=1e-9, atol=1e-9 * scale_of(expected_bias)
+        )
+        # rnea(q, q̇, q̈, fext_full) = M q̈ + b
+        expected_tau = reference.inverse_dynamics(q, v, qdd, CURRENT)
+        np.testing.assert_allclose(
+            plant.inverse_dynamics(q, v, qdd),
+            expected_tau,
+            rtol=1e-9,
+            atol=1e-9 * scale_of(expected_tau),
+        )
+        expected_qdd = reference.forward_dynamics(q, v, tau, CURRENT)
+        np.testing.assert_allclose(
+            plant.forward_dynamics(q, v, tau),
+            expected_qdd,
+            rtol=1e-8,
+            atol=1e-9 * scale_of(expected_qdd),
+        )
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_terms_sum_to_bias_and_dynamics_invert(name):
+    plant = plant_with_current(name)
+    arm = plant.arm
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q, v = random_state(arm, rng)
+        tau = 5.0 * rng.standard_normal(arm.nv)
+        terms = plant.terms(q, v, t=1.5)
+        parts = (
+            terms.coriolis_rigid + terms.gravity + terms.buoyancy + terms.added_mass + terms.drag
+        )
+        np.testing.assert_allclose(
+            parts, plant.bias(q, v, t=1.5), rtol=0, atol=1e-12 * scale_of(parts)
+        )
+        np.testing.assert_allclose(
+            terms.mass_rigid + terms.mass_added, plant.mass_matrix(q), rtol=0, atol=1e-12
+        )
+        qdd = plant.forward_dynamics(q, v, tau)
+        np.testing.assert_allclose(plant.inverse_dynamics(q, v, qdd), tau, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(
+            plant.acceleration(q, v, tau, CURRENT), qdd, rtol=0, atol=1e-12 * scale_of(qdd)
+        )
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_mass_matrix_symmetric_positive_definite(name):
+    plant = Plant(arm_by_name(name))
+    rng = np.random.default_rng(4)
+    for _ in range(10):
+        q, _ = random_state(plant.arm, rng)
+        terms = plant.terms(q, np.zeros(plant.nv))
+        for matrix in (terms.mass, terms.mass_added):
+            np.testing.assert_allclose(matrix, matrix.T, rtol=0, atol=1e-14 * scale_of(matrix))
+        assert np.linalg.eigvalsh(terms.mass_added).min() >= -1e-12 * scale_of(terms.mass_added)
+        assert np.linalg.eigvalsh(terms.mass).min() > 0.0
+
+
+def _added_mass_matrix(plant: Plant, q: np.ndarray) -> np.ndarray:
+    return plant.terms(q, np.zeros(plant.nv)).mass_added
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_added_mass_bias_is_christoffel_term_and_skew_along_velocity(name):
+    """T3: b_A = Σ (∂M_kj/∂q_i − ½ ∂M_ij/∂q_k) q̇_i q̇_j; hence q̇ᵀ(Ṁ − 2C)q̇ = 0."""
+    plant = Plant(arm_by_name(name))  # no current: b_A is then purely the velocity-quadratic term
+    rng = np.random.default_rng(5)
+    step = 1e-5
+    n = plant.nv
+    for _ in range(3):
+        q, v = random_state(plant.arm, rng)
+        derivatives = np.empty((n, n, n))  # derivatives[i] = ∂M_A/∂q_i
+        for i in range(n):
+            dq = np.zeros(n)
+            dq[i] = step
+            derivatives[i] = (
+                _added_mass_matrix(plant, q + dq) - _added_mass_matrix(plant, q - dq)
+            ) / (2 * step)
+        christoffel = np.einsum("ikj,i,j->k", derivatives, v, v) - 0.5 * np.einsum(
+            "kij,i,j->k", derivatives, v, v
+        )
+        terms = plant.terms(q, v)
+        np.testing.assert_allclose(
+            terms.added_mass, christoffel, rtol=1e-6, atol=1e-7 * scale_of(christoffel)
+        )
+        # Ṁ_total along q̇ (central differences) against 2 q̇ᵀ C q̇, C q̇ the velocity-quadratic bias
+        mass_dot = (plant.mass_matrix(q + step * v) - plant.mass_matrix(q - step * v)) / (2 * step)
+        quadratic = terms.coriolis_rigid + terms.added_mass
+        np.testing.assert_allclose(v @ mass_dot @ v, 2.0 * v @ quadratic, rtol=1e-6, atol=1e-8)
+
+
+def _neutral_arm(name: str):
+    """Each joint body carries one link with ρV = m and the CoB at the CoM."""
+    arm = arm_by_name(name)
+    density = arm.environment.density
+    template = arm.links[0]
+    links = []
+    for joint_id in range(1, arm.model.njoints):
+        inertia = arm.model.inertias[joint_id]
+        links.append(
+            dataclasses.replace(
+                template,
+                link=f"neutral_{joint_id}",
+                joint=arm.model.names[joint_id],
+                joint_id=joint_id,
+                volume=inertia.mass / density,
+                center_of_buoyancy=inertia.lever.copy(),
+            )
+        )
+    return dataclasses.replace(arm, links=tuple(links))
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_neutral_links_have_no_static_torque(name):
+    """T7: ρV_i = m_i and CoB = CoM on every body ⇒ g(q) + b_B(q) = 0."""
+    plant = Plant(_neutral_arm(name))
+    rng = np.random.default_rng(6)
+    for _ in range(10):
+        q, _ = random_state(plant.arm, rng)
+        terms = plant.terms(q, np.zeros(plant.nv))
+        assert np.abs(terms.gravity).max() > 1e-3  # the test is not vacuous
+        np.testing.assert_allclose(
+            terms.gravity + terms.buoyancy, 0.0, atol=1e-12 * scale_of(terms.gravity)
+        )
+        np.testing.assert_allclose(
+            plant.bias(q, np.zeros(plant.nv)), 0.0, atol=1e-12 * scale_of(terms.gravity)
+        )
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_buoyancy_and_gravity_are_gradients_of_their_potentials(name):
+    """b_B = ∂U_B/∂q, g = ∂U_g/∂q by central differences (torques are their negatives)."""
+    plant = Plant(arm_by_name(name))
+    rng = np.random.default_rng(7)
+    step = 1e-6
+    zero = np.zeros(plant.nv)
+    for _ in range(3):
+        q, _ = random_state(plant.arm, rng)
+        terms = plant.terms(q, zero)
+        grad_b = np.empty(plant.nv)
+        grad_g = np.empty(plant.nv)
+        for i in range(plant.nv):
+            dq = np.zeros(plant.nv)
+            dq[i] = step
+            up, down = plant.energy(q + dq, zero), plant.energy(q - dq, zero)
+            grad_b[i] = (up.potential_buoyancy - down.potential_buoyancy) / (2 * step)
+            grad_g[i] = (up.potential_gravity - down.potential_gravity) / (2 * step)
+        np.testing.assert_allclose(terms.buoyancy, grad_b, rtol=1e-6, atol=1e-7 * scale_of(grad_b))
+        np.testing.assert_allclose(terms.gravity, grad_g, rtol=1e-6, atol=1e-7 * scale_of(grad_g))
+
+
+def _free_motion(plant: Plant, y0: np.ndarray, seconds: float, step: float) -> np.ndarray:
+    n = plant.nv
+    tau = np.zeros(n)
+    current = np.zeros(3)
+
+    def derivative(t, y):
+        return np.concatenate([y[n:], plant.acceleration(y[:n], y[n:], tau, current)])
+
+    _, states = rk4_solve(derivative, y0, step, round(seconds / step))
+    return states
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_kinetic_energy_conserved_without_dissipation(name):
+    """T4: no gravity, buoyancy, drag, current or torque ⇒ ½q̇ᵀMq̇ constant (RK4, 1 ms, 2 s)."""
+    arm = without_drag(arm_by_name(name))
+    plant = Plant(arm, Water.from_arm(arm, gravity=0.0, current=np.zeros(3)))
+    rng = np.random.default_rng(8)
+    q, v = random_state(arm, rng, speed=0.5)
+    states = _free_motion(plant, np.concatenate([q, v]), 2.0, 1e-3)
+    energies = np.array([plant.energy(y[: arm.nv], y[arm.nv :]).kinetic for y in states[::50]])
+    assert np.abs(states[-1, : arm.nv] - q).max() > 0.05  # the arm really moved
+    drift = np.abs(energies - energies[0]).max() / energies[0]
+    assert drift < 1e-8
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_energy_decreases_monotonically_with_drag_only(name):
+    arm = arm_by_name(name)
+    plant = Plant(arm, Water.from_arm(arm, gravity=0.0, current=np.zeros(3)))
+    rng = np.random.default_rng(9)
+    q, v = random_state(arm, rng, speed=0.5)
+    states = _free_motion(plant, np.concatenate([q, v]), 1.0, 1e-3)
+    energies = np.array([plant.energy(y[: arm.nv], y[arm.nv :]).total for y in states[::10]])
+    steps = np.diff(energies)
+    assert np.all(steps <= 1e-12 * energies[0])
+    assert energies[-1] < 0.99 * energies[0]
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_added_mass_placement_is_frame_invariant(name):
+    """T8: the same added-mass operator given in another hydro frame gives the same M_A and b_A."""
+    arm = without_drag(arm_by_name(name))
+    rng = np.random.default_rng(10)
+    moved = []
+    for link in arm.links:
+        shift = pin.SE3(pin.exp3(rng.standard_normal(3)), 0.2 * rng.standard_normal(3))  # H' in H
+        action = shift.action  # ν_H = action · ν_H'
+        moved.append(
+            dataclasses.replace(
+                link,
+                joint_M_hydro=np.asarray(link.joint_M_hydro) @ shift.homogeneous,
+                added_mass=action.T @ np.asarray(link.added_mass) @ action,
+            )
+        )
+    water = Water.from_arm(arm, current=CURRENT)
+    original = Plant(arm, water)
+    transformed = Plant(dataclasses.replace(arm, links=tuple(moved)), water)
+    for _ in range(5):
+        q, v = random_state(arm, rng)
+        a, b = original.terms(q, v), transformed.terms(q, v)
+        np.testing.assert_allclose(
+            b.mass_added, a.mass_added, rtol=1e-9, atol=1e-12 * scale_of(a.mass_added)
+        )
+        np.testing.assert_allclose(
+            b.added_mass, a.added_mass, rtol=1e-9, atol=1e-9 * scale_of(a.added_mass)
+        )
+
+
+def test_density_override_scales_added_mass_drag_and_buoyancy():
+    arm = arm_by_name("uvms_arm")
+    fresh, sea = Plant(arm), Plant(arm, Water.from_arm(arm, density=1025.0))
+    q, v = random_state(arm, np.random.default_rng(11))
+    a, b = fresh.terms(q, v), sea.terms(q, v)
+    for field in ("mass_added", "added_mass", "drag", "buoyancy"):
+        np.testing.assert_allclose(
+            getattr(b, field), 1.025 * getattr(a, field), rtol=1e-12, atol=1e-12
+        )
+    np.testing.assert_allclose(b.mass_rigid, a.mass_rigid, rtol=0, atol=0)
+
+
+# --------------------------------------------------------------------------- MuJoCo
+
+
+def _mujoco_model(path):
+    """MuJoCo model of the same URDF: rigid bodies only, every constraint and passive force off.
+
+    MuJoCo reads a URDF <inertial> relative to the link frame and diagonalises
+    the full inertia into a principal frame; the root link is welded to the
+    world (fixed base); <dynamics damping/friction> become dof damping and
+    frictionloss, and limits become constraints, all disabled here. Geometry is
+    stripped (it would only add contacts and unresolved package:// meshes;
+    explicit inertials make MuJoCo ignore geom masses).
+    """
+    mujoco = pytest.importorskip("mujoco")
+    root = etree.parse(str(path)).getroot()
+    for link in root.findall("link"):
+        for tag in ("visual", "collision"):
+            for element in link.findall(tag):
+                link.remove(element)
+    with tempfile.TemporaryDirectory() as folder:
+        urdf = os.path.join(folder, "arm.urdf")
+        with open(urdf, "wb") as handle:
+            handle.write(etree.tostring(root))
+        model = mujoco.MjModel.from_xml_path(urdf)
+    for flag in (
+        "CONTACT",
+        "CONSTRAINT",
+        "EQUALITY",
+        "LIMIT",
+        "FRICTIONLOSS",
+        "SPRING",
+        "DAMPER",
+        "ACTUATION",
+    ):
+        model.opt.disableflags |= getattr(mujoco.mjtDisableBit, f"mjDSBL_{flag}")
+    return mujoco, model
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_mujoco_agrees_with_rigid_part(name):
+    plant = Plant(arm_by_name(name))
+    arm = plant.arm
+    mujoco, model = _mujoco_model(arm.path)
+    data = mujoco.MjData(model)
+    dofs = [model.jnt_dofadr[model.joint(joint).id] for joint in arm.joint_names]
+    assert model.nv == arm.nv
+    np.testing.assert_allclose(model.opt.gravity, [0.0, 0.0, -plant.water.gravity], rtol=1e-15)
+    rng = np.random.default_rng(12)
+    full = np.zeros((model.nv, model.nv))
+    for _ in range(50):
+        q, v = random_state(arm, rng)
+        tau = 5.0 * rng.standard_normal(arm.nv)
+        data.qpos[:] = 0.0
+        data.qvel[:] = 0.0
+        data.qfrc_applied[:] = 0.0
+        data.qpos[dofs], data.qvel[dofs], data.qfrc_applied[dofs] = q, v, tau
+        mujoco.mj_forward(model, data)
+        mujoco.mj_fullM(model, data, full)
+        terms = plant.terms(q, v)
+        rigid_bias = terms.coriolis_rigid + terms.gravity
+        np.testing.assert_allclose(
+            full[np.ix_(dofs, dofs)], terms.mass_rigid, rtol=1e-9, atol=1e-12
+        )
+        np.testing.assert_allclose(
+            data.qfrc_bias[dofs], rigid_bias, rtol=1e-9, atol=1e-9 * scale_of(rigid_bias)
+        )
+        rigid_qdd = np.linalg.solve(terms.mass_rigid, tau - rigid_bias)
+        np.testing.assert_allclose(
+            data.qacc[dofs], rigid_qdd, rtol=1e-9, atol=1e-9 * scale_of(rigid_qdd)
+        )
+
+
+# --------------------------------------------------------------------------- boundary
+
+
+@pytest.mark.parametrize(
+    ("method", "arguments", "bad"),
+    [
+        (
+            "forward_dynamics",
+            {"q": [np.nan, 0, 0, 0, 0], "v": np.zeros(5), "tau": np.zeros(5)},
+            "q",
+        ),
+        ("forward_dynamics", {"q": np.zeros(5), "v": np.zeros(4), "tau": np.zeros(5)}, "v"),
+        (
+            "forward_dynamics",
+            {"q": np.zeros(5), "v": np.zeros(5), "tau": [0, 0, np.inf, 0, 0]},
+            "tau",
+        ),
+        (
+            "forward_dynamics",
+            {"q": np.zeros(5), "v": np.zeros(5), "tau": np.zeros(5), "t": np.nan},
+            "t",
+        ),
+        ("inverse_dynamics", {"q": np.zeros(5), "v": np.zeros(5), "qdd": "fast"}, "qdd"),
+        ("terms", {"q": np.zeros((5, 1)), "v": np.zeros(5)}, "q"),
+        ("mass_matrix", {"q": None}, "q"),
+        ("energy", {"q": np.zeros(5), "v": [1, 2, 3, 4, 5, 6]}, "v"),
+    ],
+)
+def test_bad_input_names_the_argument(method, arguments, bad):
+    plant = Plant(arm_by_name("uvms_arm"))
+    with pytest.raises(InputError, match=rf"^{bad}: "):
+        getattr(plant, method)(**arguments)
+
+
+def test_unsupported_joint_is_rejected():
+    model = pin.Model()
+    model.addJoint(0, pin.JointModelSpherical(), pin.SE3.Identity(), "ball")
+    with pytest.raises(ModelError, match=r"ball.*not a 1-DOF joint"):
+        chain_layout(model)
+
+
+def test_links_without_hydrodynamics_give_the_rigid_plant():
+    arm = dataclasses.replace(arm_by_name("uvms_arm"), links=())
+    rigid = Plant(arm)
+    q, v = random_state(arm, np.random.default_rng(13))
+    terms = rigid.terms(q, v)
+    np.testing.assert_allclose(terms.mass_added, 0.0, atol=0)
+    np.testing.assert_allclose(terms.buoyancy + terms.added_mass + terms.drag, 0.0, atol=0)
+    tau = np.ones(arm.nv)
+    expected = pin.aba(rigid.model, rigid.model.createData(), q, v, tau)
+    np.testing.assert_allclose(rigid.forward_dynamics(q, v, tau), expected, rtol=1e-10, atol=1e-10)

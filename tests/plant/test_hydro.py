@@ -1,0 +1,251 @@
+"""Per-link hydrodynamics: added mass, its Coriolis term, drag, buoyancy, derived envelopes."""
+
+from __future__ import annotations
+
+import coal
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from tests.support.reference_plant import ARM_NAMES, arm_by_name, random_state
+from uvms_dyn.errors import ModelError
+from uvms_dyn.plant import kernels
+from uvms_dyn.plant.arm import Environment
+from uvms_dyn.plant.dynamics import Plant
+from uvms_dyn.plant.envelope import derive_link_hydro
+from uvms_dyn.plant.hydro import (
+    LINK_ADDED,
+    congruence,
+    link_table,
+    motion_transform,
+    spheroid_axial_coefficient,
+    strip_added_mass,
+)
+from uvms_dyn.plant.water import Water
+
+
+def test_strip_added_mass_matches_the_formula_sheet_table():
+    """Spec §1.2 table, r = 0.05 m, L1 = 0.9 m: m_T = 7.07 kg, I_T = 0.477 kg m², m11 = 0.115 kg."""
+    added = strip_added_mass(1000.0, 0.05, 0.9, np.array([1.0, 0.0, 0.0]))
+    np.testing.assert_allclose(np.diag(added)[1:3], 7.07, rtol=1e-3)
+    np.testing.assert_allclose(np.diag(added)[4:], 0.477, rtol=1e-3)
+    np.testing.assert_allclose(added[0, 0], 0.115, rtol=5e-3)
+    assert added[3, 3] == 0.0
+    assert np.count_nonzero(added - np.diag(np.diag(added))) == 0
+    fraction = strip_added_mass(
+        1000.0, 0.05, 0.9, np.array([0.0, 0.0, 1.0]), axial="fraction", link_mass=2.0
+    )
+    np.testing.assert_allclose(fraction[2, 2], 0.2, rtol=1e-12)
+    np.testing.assert_allclose(fraction[0, 0], added[1, 1], rtol=1e-12)
+
+
+def test_spheroid_coefficient_limits():
+    assert spheroid_axial_coefficient(1.0, 0.5) == 0.5  # a sphere
+    np.testing.assert_allclose(spheroid_axial_coefficient(1.0, 0.4999), 0.5, atol=1e-3)
+    assert spheroid_axial_coefficient(10.0, 0.05) < 0.01  # slender: the axial term vanishes
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_link_added_mass_symmetric_psd_in_both_frames(name):
+    arm = arm_by_name(name)
+    assert arm.links
+    for link in arm.links:
+        for matrix in (
+            np.asarray(link.added_mass),
+            congruence(np.asarray(link.joint_M_hydro), link.added_mass),
+        ):
+            scale = np.abs(matrix).max()
+            np.testing.assert_allclose(matrix, matrix.T, rtol=0, atol=1e-14 * scale)
+            assert np.linalg.eigvalsh(matrix).min() >= -1e-12 * scale
+
+
+def test_motion_transform_and_congruence_agree_with_pinocchio():
+    rng = np.random.default_rng(20)
+    placement = pin.SE3(pin.exp3(rng.standard_normal(3)), rng.standard_normal(3))
+    x = motion_transform(placement.rotation, placement.translation)
+    np.testing.assert_allclose(x, placement.inverse().action, atol=1e-14)
+    matrix = rng.standard_normal((6, 6))
+    matrix = matrix @ matrix.T
+    twist = rng.standard_normal(6)
+    moved = congruence(placement.homogeneous, matrix)
+    # kinetic energy is the same whichever frame the twist is written in
+    np.testing.assert_allclose(
+        twist @ moved @ twist, (x @ twist) @ matrix @ (x @ twist), rtol=1e-13
+    )
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_added_mass_coriolis_does_no_work(name):
+    """T5: ν ×* (M_A ν) matches pin.Motion.cross(pin.Force) and is orthogonal to ν, per link."""
+    arm = arm_by_name(name)
+    table = link_table(arm.links, arm.environment.density, arm.environment.gravity)
+    rng = np.random.default_rng(21)
+    for i in range(len(arm.links)):
+        added = table.values[i, LINK_ADDED : LINK_ADDED + 36].reshape(6, 6)
+        for _ in range(5):
+            nu = rng.standard_normal(6)
+            momentum = added @ nu
+            coriolis = kernels.force_cross(nu, momentum)
+            expected = pin.Motion(nu).cross(pin.Force(momentum)).vector
+            np.testing.assert_allclose(
+                coriolis, expected, atol=1e-13 * max(1.0, np.abs(expected).max())
+            )
+            assert abs(nu @ coriolis) <= 1e-12 * max(1.0, np.abs(nu).max() * np.abs(coriolis).max())
+
+
+def test_strip_layout_integrates_the_whole_link():
+    arm = arm_by_name("uvms_arm")
+    table = link_table(arm.links, 1000.0, 9.81)
+    for i, link in enumerate(arm.links):
+        joint, first, count = table.ints[i]
+        assert joint == link.joint_id - 1 and count == link.drag_strips
+        offsets, coefficients = table.strips[first : first + count].T
+        np.testing.assert_allclose(offsets.sum(), 0.0, atol=1e-14)
+        assert np.all(np.abs(offsets) < link.length / 2)
+        np.testing.assert_allclose(
+            coefficients.sum(),
+            0.5 * 1000.0 * link.cd_normal * 2 * link.radius * link.length,
+            rtol=1e-12,
+        )
+
+
+def _world_up_in_joint(plant: Plant, q: np.ndarray, joint_id: int) -> np.ndarray:
+    pin.forwardKinematics(plant.model, plant.data, q)
+    return plant.data.oMi[joint_id].rotation.T @ np.array([0.0, 0.0, 1.0])
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_at_rest_in_still_water_only_buoyancy_acts(name):
+    """T9a: q̇ = 0, v_c = 0 ⇒ added-mass and drag wrenches vanish; buoyancy is ρgV ẑ at the CoB."""
+    plant = Plant(arm_by_name(name))
+    q, _ = random_state(plant.arm, np.random.default_rng(22))
+    wrenches = plant.link_wrenches(q, np.zeros(plant.nv))
+    np.testing.assert_allclose(wrenches.relative_twist, 0.0, atol=0)
+    np.testing.assert_allclose(wrenches.added_mass, 0.0, atol=0)
+    np.testing.assert_allclose(wrenches.drag, 0.0, atol=0)
+    for i, link in enumerate(plant.arm.links):
+        force = (
+            plant.water.density
+            * plant.water.gravity
+            * link.volume
+            * _world_up_in_joint(plant, q, link.joint_id)
+        )
+        expected = np.concatenate([force, np.cross(link.center_of_buoyancy, force)])
+        np.testing.assert_allclose(wrenches.buoyancy[i], expected, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(wrenches.total, wrenches.buoyancy, atol=0)
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_current_along_a_link_gives_only_axial_drag_on_it(name):
+    """T9b: current along a link's axis, arm at rest ⇒ a force along the axis at the centroid."""
+    arm = arm_by_name(name)
+    q, _ = random_state(arm, np.random.default_rng(23))
+    data = arm.create_data()
+    pin.forwardKinematics(arm.model, data, q)
+    for i, link in enumerate(arm.links):
+        placement = np.asarray(link.joint_M_hydro)
+        axis_joint = placement[:3, :3] @ np.asarray(link.axis)
+        axis_world = data.oMi[link.joint_id].rotation @ axis_joint
+        plant = Plant(arm, Water.from_arm(arm, current=0.3 * axis_world))
+        drag = plant.link_wrenches(q, np.zeros(arm.nv)).drag[i]
+        force, moment = drag[:3], drag[3:]
+        assert force @ axis_joint > 0.0  # the current pushes the link along itself
+        np.testing.assert_allclose(
+            np.cross(force, axis_joint), 0.0, atol=1e-12 * np.abs(force).max()
+        )
+        np.testing.assert_allclose(
+            moment, np.cross(placement[:3, 3], force), atol=1e-12 * np.abs(force).max()
+        )
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_drag_dissipates(name):
+    """T6: q̇ᵀτ_drag < 0 in still water; with a current, each link's power relative to it ≤ 0."""
+    arm = arm_by_name(name)
+    still = Plant(arm, Water.from_arm(arm, current=np.zeros(3)))
+    flowing = Plant(arm, Water.from_arm(arm, current=[0.4, 0.2, -0.1]))
+    rng = np.random.default_rng(24)
+    for _ in range(20):
+        q, v = random_state(arm, rng)
+        assert v @ -still.terms(q, v).drag < 0.0
+        wrenches = flowing.link_wrenches(q, v)
+        power = np.einsum("ij,ij->i", wrenches.drag, wrenches.relative_twist)
+        assert np.all(power <= 0.0)
+        assert power.min() < 0.0
+
+
+# --------------------------------------------------------------------------- derived envelopes
+
+
+def test_envelope_of_the_shipped_cylinders_is_the_cylinders_themselves():
+    arm = arm_by_name("uvms_arm")
+    masses = {link.link: link.link_mass for link in arm.links}
+    derived = {
+        link.link: link
+        for link in derive_link_hydro(arm.model, arm.collision_model, arm.environment, masses)
+    }
+    assert set(derived) == {link.link for link in arm.links}
+    for declared in arm.links:
+        link = derived[declared.link]
+        assert link.source == "geometry"
+        np.testing.assert_allclose(
+            link.volume, np.pi * declared.radius**2 * declared.length, rtol=1e-12
+        )
+        if declared.length < 2.0 * declared.radius:
+            # The flat neck turret: its longest extent, the envelope's axis by construction
+            # (module docstring of envelope.py), is a diameter, not the cylinder's axis.
+            assert declared.link == "neck_link"
+            np.testing.assert_allclose(link.length, 2.0 * declared.radius, rtol=1e-9)
+            continue
+        declared_axis = np.asarray(declared.joint_M_hydro)[:3, :3] @ np.asarray(declared.axis)
+        axis = np.asarray(link.joint_M_hydro)[:3, :3] @ np.asarray(link.axis)
+        np.testing.assert_allclose(abs(axis @ declared_axis), 1.0, atol=1e-9)
+        np.testing.assert_allclose(link.radius, declared.radius, rtol=1e-9)
+        np.testing.assert_allclose(link.length, declared.length, rtol=1e-9)
+        np.testing.assert_allclose(
+            np.asarray(link.joint_M_hydro)[:3, 3],
+            np.asarray(declared.joint_M_hydro)[:3, 3],
+            atol=1e-12,
+        )
+        np.testing.assert_allclose(  # the same operator in the joint frame (H axes may differ)
+            congruence(np.asarray(link.joint_M_hydro), link.added_mass),
+            congruence(np.asarray(declared.joint_M_hydro), declared.added_mass),
+            rtol=1e-9,
+            atol=1e-12,
+        )
+
+
+@pytest.mark.parametrize("name", ["ur5", "panda"])
+def test_example_robots_get_envelopes_from_their_collision_geometry(name):
+    arm = arm_by_name(name)
+    by_link: dict[str, float] = {}
+    for geometry_object in arm.collision_model.geometryObjects:
+        if geometry_object.parentJoint == 0:
+            continue
+        link = arm.model.frames[geometry_object.parentFrame].name
+        geometry = geometry_object.geometry
+        if isinstance(geometry, coal.Box):
+            volume = 8.0 * float(np.prod(geometry.halfSide))
+        else:
+            volume = geometry.computeVolume()  # coal's own mesh volume, independent of trimesh
+        by_link[link] = by_link.get(link, 0.0) + volume
+    assert {link.link for link in arm.links} == set(by_link)
+    for link in arm.links:
+        assert link.source == "geometry"
+        np.testing.assert_allclose(link.volume, by_link[link.link], rtol=1e-9)
+        np.testing.assert_allclose(np.pi * link.radius**2 * link.length, link.volume, rtol=1e-12)
+        assert link.joint_id > 0 and link.length > 2 * link.radius * 0.2
+
+
+def test_unsupported_collision_geometry_is_a_model_error():
+    model = pin.Model()
+    joint = model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), "spin")
+    frame = model.addBodyFrame("cone_link", joint, pin.SE3.Identity(), 0)
+    geometry = pin.GeometryModel()
+    geometry.addGeometryObject(
+        pin.GeometryObject("cone_0", joint, frame, pin.SE3.Identity(), coal.Cone(0.1, 0.3))
+    )
+    with pytest.raises(
+        ModelError, match=r"link 'cone_link' geometry 'cone_0'.*Cone is not supported"
+    ):
+        derive_link_hydro(model, geometry, Environment(), {})

@@ -1,0 +1,359 @@
+"""Ground truth of the lumped uncertainty H(η, t) of eqs. 4-5, and its split into physical terms.
+
+The paper's controller assumes U = η̈ + H(η, t) (eq. 4) and lumps into H
+everything it does not know (eq. 5). The simulator knows the plant, so H is
+exact at every controller sample:
+
+    H_true = U − η̈        [V ≡ deg/s²; the paper equates the two units in eq. 4]
+
+with η̈ the plant's exact acceleration (recorded by the simulator, not a
+difference quotient). This module splits H_true into the terms of eq. 5,
+recomputed from the plant model at the recorded state. For controlled joint c
+(paper direction, sign S = ±1 of its angle map, small-speed actuator gain
+λ [N m/V]), the controlled rows of M q̈ + b = τ give, with τ = λU + (τ − λU),
+
+    H = λ⁻¹S·(M_RB,cc q̈_c) − η̈          inertia_rigid:  (λ⁻¹S M_RB,cc S·π/180 − I) η̈
+      + λ⁻¹S·(M_A,cc q̈_c)               inertia_added:  the water's added inertia
+      + λ⁻¹S·(M_ch q̈_h)                 held_coupling:  inertia coupling to the held joints
+      + λ⁻¹S·(C_RB q̇)_c                 coriolis_rigid
+      + λ⁻¹S·(b_A|v_c=0)_c              added_mass_coriolis: M_A J̇q̇ and ν ×* (M_A ν)
+      + λ⁻¹S·g_c + λ⁻¹S·(b_B)_c          gravity, buoyancy
+      + λ⁻¹S·(b_D|v_c=0)_c              drag in still water
+      + λ⁻¹S·(b_A + b_D − (b_A + b_D)|v_c=0)_c      current: all that the current changes
+      + U − λ⁻¹S·τ_c                     the actuator remainder, split below
+
+(q̈_c = (π/180)·S·η̈ in radians; "|v_c=0" is the same state in still water).
+The held joints (the claw, kept by its voltage hold) are not controlled, but
+their acceleration q̈_h reaches the controlled rows through M_ch: that is the
+explicit ``held_coupling`` term. The actuator remainder telescopes along the
+valve chain of :mod:`uvms_dyn.plant.actuator` (per joint, paper direction, in V):
+
+    dead_time = U − U_d                      U_d = U(t − T_d), rebuilt from the recorded U
+    saturation = U_d − u_s                   u_s = clip(U_d, ±U_max)
+    deadband = u_s − dz(u_s)                 dz(u) = 0 for |u| ≤ U₀, else u − U₀·sgn u
+    lag = dz − λ⁻¹(τ + f + B_h q̇)            spool lag (and the torque limit τ_max when it binds)
+    hydraulic_damping = λ⁻¹B_h q̇             the valve's −B_h q̇ term
+    friction = λ⁻¹f,  f = c_v q̇ + c_c tanh(q̇/q̇_s)
+
+For the ``lag`` actuator: dead_time, and lag = U_d − λ⁻¹τ (the first-order lag);
+for ``ideal``: lag = U − λ⁻¹τ, zero up to rounding. U_d is exact: the dead time
+is d plant steps, so at sample k the valve sees U[k − ⌈d/substeps⌉] (0 before
+the start), the FIFO of :class:`~uvms_dyn.plant.actuator.DelayLine`.
+
+Every term is computed from recorded quantities (q, q̇, the exact plant
+accelerations ``q_ddot`` of every joint, U and the actuator torque τ) and the
+plant model, independently of H_true; the terms sum to H_true up to rounding
+exactly when the plant model reproduces the recorded motion
+(:meth:`Decomposition.closure_error`, a check of the record and the model).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from uvms_dyn.errors import RunRecordError, ScenarioError
+from uvms_dyn.experiment.scenario import Scenario, scenario_from_mapping
+from uvms_dyn.plant.dynamics import Plant
+from uvms_dyn.plant.water import ConstantCurrent
+
+
+class Term(NamedTuple):
+    """One term of the split of H.
+
+    Attributes:
+        name: Key in :attr:`Decomposition.terms`.
+        group: Coarser group for figures: ``inertia``, ``held_coupling``, ``coriolis``,
+            ``net_weight`` (gravity and buoyancy, which nearly cancel for a near-neutral
+            arm), ``hydrodynamic``, ``actuator``.
+        description: What it is, one line.
+    """
+
+    name: str
+    group: str
+    description: str
+
+
+TERMS: tuple[Term, ...] = (
+    Term("inertia_rigid", "inertia", "(λ⁻¹S M_RB,cc S·π/180 − I) η̈: rigid inertia vs unit gain"),
+    Term("inertia_added", "inertia", "λ⁻¹S M_A,cc S·π/180 η̈: added inertia of the water"),
+    Term("held_coupling", "held_coupling", "λ⁻¹S M_ch q̈_h: inertia coupling to held joints"),
+    Term("coriolis_rigid", "coriolis", "λ⁻¹S C_RB q̇: rigid Coriolis and centripetal"),
+    Term("added_mass_coriolis", "hydrodynamic", "λ⁻¹S b_A (still water): added-mass Coriolis"),
+    Term("gravity", "net_weight", "λ⁻¹S g: gravity"),
+    Term("buoyancy", "net_weight", "λ⁻¹S b_B: buoyancy"),
+    Term("drag", "hydrodynamic", "λ⁻¹S b_D (still water): drag"),
+    Term("current", "hydrodynamic", "λ⁻¹S Δ(b_A + b_D): what the current adds"),
+    Term("dead_time", "actuator", "U − U(t − T_d): the actuator's dead time"),
+    Term("saturation", "actuator", "U_d − clip(U_d, ±U_max): valve saturation"),
+    Term("deadband", "actuator", "u_s − dz(u_s): valve deadband U₀"),
+    Term("lag", "actuator", "spool lag (+ torque limit) or first-order lag"),
+    Term("hydraulic_damping", "actuator", "λ⁻¹B_h q̇: the valve's hydraulic damping"),
+    Term("friction", "actuator", "λ⁻¹(c_v q̇ + c_c tanh(q̇/q̇_s)): joint friction"),
+)
+TERM_NAMES: tuple[str, ...] = tuple(term.name for term in TERMS)
+GROUPS: tuple[str, ...] = tuple(dict.fromkeys(term.group for term in TERMS))
+
+REQUIRED_FIELDS = (
+    "t", "joint_names", "controlled_joints", "q", "q_dot", "q_ddot", "eta_ddot", "U", "tau",
+    "H_true", "scenario",
+)  # fmt: skip
+"""Fields of a run record (:class:`~uvms_dyn.experiment.record.RunRecord`) that the split reads."""
+
+
+@dataclass(frozen=True)
+class Decomposition:
+    """H_true of one run and its terms, per controlled joint, in V ≡ deg/s².
+
+    Attributes:
+        t: Sample times [s], shape (N,).
+        joints: Controlled joint names, length n.
+        held_joints: The other plant joints, whose acceleration enters ``held_coupling``.
+        H_true: U − η̈ from the record, shape (N, n).
+        terms: Term name → values, shape (N, n), in :data:`TERM_NAMES` order.
+        actuator_models: Actuator model of each controlled joint.
+    """
+
+    t: np.ndarray
+    joints: tuple[str, ...]
+    held_joints: tuple[str, ...]
+    H_true: np.ndarray
+    terms: Mapping[str, np.ndarray]
+    actuator_models: tuple[str, ...]
+
+    @property
+    def total(self) -> np.ndarray:
+        """Sum of every term, shape (N, n) (equals H_true up to rounding)."""
+        return np.sum([self.terms[name] for name in TERM_NAMES], axis=0)
+
+    def groups(self) -> dict[str, np.ndarray]:
+        """Sum of the terms of each group of :data:`GROUPS`, each shape (N, n)."""
+        out = {group: np.zeros_like(self.H_true) for group in GROUPS}
+        for term in TERMS:
+            out[term.group] = out[term.group] + self.terms[term.name]
+        return out
+
+    def closure_error(self) -> np.ndarray:
+        """max_k |Σ terms − H_true| / max_k Σ |terms| per joint, shape (n,) (rounding: ~1e-15)."""
+        stacked = np.stack([self.terms[name] for name in TERM_NAMES])
+        scale = np.abs(stacked).sum(axis=0).max(axis=0)
+        error = np.abs(stacked.sum(axis=0) - self.H_true).max(axis=0)
+        return error / np.where(scale > 0.0, scale, 1.0)
+
+    def select(self, start: float, end: float) -> Decomposition:
+        """The samples with start <= t <= end [s] (inclusive)."""
+        keep = (self.t >= start) & (self.t <= end)
+        return dataclasses.replace(
+            self,
+            t=self.t[keep],
+            H_true=self.H_true[keep],
+            terms={name: values[keep] for name, values in self.terms.items()},
+        )
+
+
+# --------------------------------------------------------------------------- reading a record
+
+
+def record_arrays(record: Any) -> dict[str, Any]:
+    """The fields of a run record the split needs, checked for presence and shape.
+
+    Args:
+        record: A :class:`~uvms_dyn.experiment.record.RunRecord` (or any object with its fields).
+
+    Returns:
+        Field name → value for :data:`REQUIRED_FIELDS` (arrays as float arrays).
+
+    Raises:
+        RunRecordError: a missing field, or an array of the wrong shape (the
+            message names the field, its shape and the expected one).
+    """
+    where = _where(record)
+    missing = [name for name in REQUIRED_FIELDS if getattr(record, name, None) is None]
+    if missing:
+        raise RunRecordError(f"{where}: run record lacks the field(s) {missing} that H needs")
+    out: dict[str, Any] = {"scenario": record.scenario}
+    out["joint_names"] = tuple(str(x) for x in np.asarray(record.joint_names).ravel())
+    out["controlled_joints"] = tuple(str(x) for x in np.asarray(record.controlled_joints).ravel())
+    nv, n = len(out["joint_names"]), len(out["controlled_joints"])
+    t = np.asarray(record.t, dtype=float)
+    if t.ndim != 1 or t.size == 0:
+        raise RunRecordError(f"{where}: field 't' has shape {t.shape}, expected (N,) with N >= 1")
+    shapes = {"q": nv, "q_dot": nv, "q_ddot": nv, "eta_ddot": n, "U": n, "tau": n, "H_true": n}
+    out["t"] = t
+    for name, width in shapes.items():
+        value = np.asarray(getattr(record, name), dtype=float)
+        if value.shape != (t.size, width):
+            raise RunRecordError(
+                f"{where}: field {name!r} has shape {value.shape}, expected ({t.size}, {width})"
+            )
+        out[name] = value
+    return out
+
+
+def _where(record: Any) -> str:
+    path = getattr(record, "path", None)
+    return str(path) if path is not None else "run record"
+
+
+def record_scenario(record: Any) -> Scenario:
+    """The validated scenario a run record was made with.
+
+    Raises:
+        RunRecordError: the record's scenario mapping is not a valid scenario.
+    """
+    try:
+        return scenario_from_mapping(dict(record.scenario))
+    except (ScenarioError, TypeError, ValueError) as exc:
+        raise RunRecordError(f"{_where(record)}: its scenario is not valid: {exc}") from None
+
+
+# --------------------------------------------------------------------------- the split
+
+
+def decompose(record: Any, plant: Any | None = None) -> Decomposition:
+    """Split H_true = U − η̈ of a run into the terms of eq. 5 (module docstring).
+
+    Args:
+        record: The run (:class:`~uvms_dyn.experiment.record.RunRecord`, possibly partial).
+        plant: The :class:`~uvms_dyn.plant.dynamics.ActuatedPlant` the run was simulated
+            with; default ``uvms_dyn.experiment.simulate.build_plant`` of the record's scenario
+            (pass it when the run used a plant the scenario cannot describe).
+
+    Returns:
+        The decomposition, one row per recorded sample.
+
+    Raises:
+        RunRecordError: missing or malformed fields, an invalid scenario, or
+            controlled joints the plant does not have.
+    """
+    arrays = record_arrays(record)
+    scenario = record_scenario(record)
+    if plant is None:
+        from uvms_dyn.experiment.simulate import build_plant
+
+        plant = build_plant(scenario)
+    arm = plant.plant.arm
+    if tuple(arm.joint_names) != arrays["joint_names"]:
+        raise RunRecordError(
+            f"{_where(record)}: record joints {list(arrays['joint_names'])} are not the plant's "
+            f"{list(arm.joint_names)}"
+        )
+    columns = np.array([arm.joint_names.index(name) for name in arrays["controlled_joints"]])
+    held = np.array([j for j in range(arm.nv) if j not in set(columns.tolist())], dtype=int)
+    signs = np.array([joint.angle_map.sign for joint in arm.joints])[columns]
+    gains = plant.actuators.gains[columns]
+    substeps = round(scenario.control_period / scenario.plant_step)
+
+    rows = _dynamics_rows(plant.plant, arrays, columns, held, signs)
+    to_volts = signs / gains  # joint-space row [N m] → paper direction [V]
+    terms = {name: to_volts * values for name, values in rows.items()}
+    terms["inertia_rigid"] = terms["inertia_rigid"] - arrays["eta_ddot"]
+    terms.update(_actuator_terms(plant.actuators, arrays, columns, signs, gains, substeps))
+    return Decomposition(
+        t=arrays["t"],
+        joints=arrays["controlled_joints"],
+        held_joints=tuple(arm.joint_names[j] for j in held),
+        H_true=arrays["H_true"],
+        terms={name: terms[name] for name in TERM_NAMES},
+        actuator_models=tuple(plant.actuators.models[j] for j in columns),
+    )
+
+
+def _dynamics_rows(
+    plant: Plant,
+    arrays: Mapping[str, Any],
+    columns: np.ndarray,
+    held: np.ndarray,
+    signs: np.ndarray,
+) -> dict[str, np.ndarray]:
+    """Joint-space controlled rows [N m] of every plant term at each sample, shape (N, n)."""
+    t, q, v = arrays["t"], arrays["q"], arrays["q_dot"]
+    count, n = t.size, columns.size
+    current = plant.water.current
+    still_water = isinstance(current, ConstantCurrent) and not np.any(current.velocity(0.0))
+    still = (
+        plant
+        if still_water
+        else Plant(plant.arm, dataclasses.replace(plant.water, current=ConstantCurrent()))
+    )
+    rows = {term.name: np.empty((count, n)) for term in TERMS if term.group != "actuator"}
+    qdd_c = np.radians(signs * arrays["eta_ddot"])
+    qdd_h = arrays["q_ddot"][:, held]
+    cc, ch = np.ix_(columns, columns), np.ix_(columns, held)
+    for k in range(count):
+        terms = plant.terms(q[k], v[k], float(t[k]))
+        calm = terms if still_water else still.terms(q[k], v[k], float(t[k]))
+        rows["inertia_rigid"][k] = terms.mass_rigid[cc] @ qdd_c[k]
+        rows["inertia_added"][k] = terms.mass_added[cc] @ qdd_c[k]
+        rows["held_coupling"][k] = terms.mass[ch] @ qdd_h[k]
+        rows["coriolis_rigid"][k] = terms.coriolis_rigid[columns]
+        rows["added_mass_coriolis"][k] = calm.added_mass[columns]
+        rows["gravity"][k] = terms.gravity[columns]
+        rows["buoyancy"][k] = terms.buoyancy[columns]
+        rows["drag"][k] = calm.drag[columns]
+        change = (terms.added_mass - calm.added_mass) + (terms.drag - calm.drag)
+        rows["current"][k] = change[columns]
+    return rows
+
+
+def delayed_command(U: np.ndarray, delay_steps: np.ndarray, substeps: int) -> np.ndarray:
+    """The command the actuator sees at each controller sample, U(t − T_d) [V].
+
+    The simulator holds U_k over the ``substeps`` plant steps of sample k and
+    delays joint j by ``delay_steps[j]`` plant steps (a FIFO that starts at 0 V),
+    so at sample k joint j sees U[k − ⌈d_j/substeps⌉], or 0 before the start.
+
+    Args:
+        U: Commands per controller sample [V], shape (N, n).
+        delay_steps: Dead time per joint in plant steps d_j >= 0, shape (n,).
+        substeps: Plant steps per controller sample (>= 1).
+
+    Returns:
+        U_d, shape (N, n).
+    """
+    out = np.zeros_like(U)
+    for j, steps in enumerate(np.asarray(delay_steps, dtype=int)):
+        shift = math.ceil(int(steps) / substeps)
+        if shift == 0:
+            out[:, j] = U[:, j]
+        elif shift < U.shape[0]:
+            out[shift:, j] = U[:-shift, j]
+    return out
+
+
+def _actuator_terms(
+    actuators: Any,
+    arrays: Mapping[str, Any],
+    columns: np.ndarray,
+    signs: np.ndarray,
+    gains: np.ndarray,
+    substeps: int,
+) -> dict[str, np.ndarray]:
+    """The actuator remainder U − λ⁻¹τ split along the valve chain [V], each (N, n)."""
+    U, tau = arrays["U"], arrays["tau"]
+    names = ("dead_time", "saturation", "deadband", "lag", "hydraulic_damping", "friction")
+    out = {name: np.zeros_like(U) for name in names}
+    U_d = delayed_command(U, actuators.delay_steps[columns], substeps)
+    out["dead_time"] = U - U_d
+    rates = signs * arrays["q_dot"][:, columns]  # paper-direction joint rates [rad/s]
+    for i, column in enumerate(columns):
+        p = actuators.params[column]
+        lam = gains[i]
+        if p.model != "valve":
+            out["lag"][:, i] = U_d[:, i] - tau[:, i] / lam
+            continue
+        u_s = np.clip(U_d[:, i], -p.voltage_max, p.voltage_max)
+        dz = np.where(np.abs(u_s) <= p.deadband, 0.0, u_s - p.deadband * np.sign(u_s))
+        qd = rates[:, i]
+        friction = p.viscous * qd + p.coulomb * np.tanh(qd / p.velocity_scale)
+        out["saturation"][:, i] = U_d[:, i] - u_s
+        out["deadband"][:, i] = u_s - dz
+        out["lag"][:, i] = dz - (tau[:, i] + friction + p.pressure_gain * qd) / lam
+        out["hydraulic_damping"][:, i] = p.pressure_gain * qd / lam
+        out["friction"][:, i] = friction / lam
+    return out

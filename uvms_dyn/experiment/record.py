@@ -1,0 +1,375 @@
+"""The run record of one closed-loop simulation, and its directory on disk.
+
+A run directory (``/work/notes/interfaces.md``) holds:
+
+* ``trajectory.npz`` — the arrays of :data:`ARRAY_FIELDS`, sampled at the controller
+  period; read with ``allow_pickle=False``;
+* ``metrics.json`` — the paper metrics of the run (NaN written as null);
+* ``scenario.toml`` — the resolved scenario (every value used) and a ``[provenance]``
+  table (package versions, git revision, seed, command line, date);
+* ``run.json`` — a small index: controller, scenario, arm URDF, samples, status;
+* figures ``*.png`` (optional).
+
+A directory is written atomically: everything goes into a sibling temporary
+directory that is renamed into place at the end, so a reader never sees half a
+run. An existing directory is refused unless ``force``.
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+import math
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import tomllib
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from uvms_dyn import assets
+from uvms_dyn.errors import RunRecordError
+from uvms_dyn.experiment.scenario import dump_toml
+
+#: Array fields of ``trajectory.npz``: name → (shape description, unit).
+ARRAY_FIELDS: dict[str, tuple[str, str]] = {
+    "t": ("(N,)", "s"),
+    "joint_names": ("(nv,)", "plant joints, Pinocchio order"),
+    "controlled_joints": ("(n,)", "joints the controller drives, paper order"),
+    "q": ("(N, nv)", "rad"),
+    "q_dot": ("(N, nv)", "rad/s"),
+    "q_ddot": ("(N, nv)", "rad/s^2, exact plant acceleration of every joint"),
+    "q_des": ("(N, nv)", "rad (held joints at their hold angle)"),
+    "eta": ("(N, n)", "deg"),
+    "eta_dot": ("(N, n)", "deg/s"),
+    "eta_ddot": ("(N, n)", "deg/s^2, exact plant acceleration"),
+    "eta_des": ("(N, n)", "deg"),
+    "eta_des_dot": ("(N, n)", "deg/s"),
+    "eta_des_ddot": ("(N, n)", "deg/s^2"),
+    "U": ("(N, n)", "V, the saturated command"),
+    "tau": ("(N, n)", "N m, actuator torque"),
+    "H_true": ("(N, n)", "deg/s^2 = V: U - eta_ddot (eq. 4)"),
+    "H_hat": ("(N, n)", "controller's estimate of H, NaN when it has none"),
+    "rho_hat": ("(N, n)", "controller's error bound, NaN when it has none"),
+    "s": ("(N, n)", "controller's sliding variable, NaN when it has none"),
+    "diverged": ("()", "bool"),
+    "status": ("()", "'completed' or 'diverged: <message>'"),
+}
+_N_BY_NV = ("q", "q_dot", "q_ddot", "q_des")
+_N_BY_N = tuple(name for name, (shape, _) in ARRAY_FIELDS.items() if shape == "(N, n)")
+FILES = ("trajectory.npz", "metrics.json", "scenario.toml", "run.json")
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """One run: the sampled arrays (see :data:`ARRAY_FIELDS`) and its metadata.
+
+    Attributes:
+        t: Sample times [s], shape (N,).
+        joint_names: Plant joint names, shape (nv,).
+        controlled_joints: Controlled joint names, shape (n,).
+        q: Joint positions [rad], shape (N, nv).
+        q_dot: Joint rates [rad/s], shape (N, nv).
+        q_ddot: Exact plant acceleration of every joint [rad/s²], shape (N, nv).
+        q_des: Desired configuration [rad], shape (N, nv).
+        eta: Paper angles η [deg], shape (N, n).
+        eta_dot: η̇ [deg/s], shape (N, n).
+        eta_ddot: Exact plant acceleration η̈ [deg/s²], shape (N, n).
+        eta_des: η_d [deg], shape (N, n).
+        eta_des_dot: η̇_d [deg/s], shape (N, n).
+        eta_des_ddot: η̈_d [deg/s²], shape (N, n).
+        U: Control voltage [V], shape (N, n).
+        tau: Actuator torque [N m], shape (N, n).
+        H_true: Lumped uncertainty U − η̈ (eq. 4), paper units, shape (N, n).
+        H_hat: Controller's Ĥ, NaN when it has none, shape (N, n).
+        rho_hat: Controller's ρ̂, NaN when it has none, shape (N, n).
+        s: Controller's sliding variable, NaN when it has none, shape (N, n).
+        diverged: Whether the run stopped on divergence.
+        status: ``"completed"`` or ``"diverged: <message>"``.
+        controller: Controller name.
+        scenario: Resolved scenario mapping (``Scenario.to_mapping()``).
+        provenance: Package versions, git revision, seed, command line, date.
+        metrics: The paper metrics of the run (plain JSON-ready data).
+        path: The run directory it was loaded from or written to, else None.
+    """
+
+    t: np.ndarray
+    joint_names: np.ndarray
+    controlled_joints: np.ndarray
+    q: np.ndarray
+    q_dot: np.ndarray
+    q_ddot: np.ndarray
+    q_des: np.ndarray
+    eta: np.ndarray
+    eta_dot: np.ndarray
+    eta_ddot: np.ndarray
+    eta_des: np.ndarray
+    eta_des_dot: np.ndarray
+    eta_des_ddot: np.ndarray
+    U: np.ndarray
+    tau: np.ndarray
+    H_true: np.ndarray
+    H_hat: np.ndarray
+    rho_hat: np.ndarray
+    s: np.ndarray
+    diverged: bool
+    status: str
+    controller: str
+    scenario: Mapping[str, Any]
+    provenance: Mapping[str, Any] = field(default_factory=dict)
+    metrics: Mapping[str, Any] = field(default_factory=dict)
+    path: Path | None = None
+
+    @property
+    def samples(self) -> int:
+        """Number of samples N."""
+        return int(self.t.shape[0])
+
+    @property
+    def scenario_name(self) -> str:
+        """The scenario's name."""
+        return str(self.scenario.get("name", ""))
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The fields of ``trajectory.npz`` as numpy arrays."""
+        out = {}
+        for name in ARRAY_FIELDS:
+            value = getattr(self, name)
+            if name in ("joint_names", "controlled_joints", "status"):
+                out[name] = np.asarray(value, dtype=str)
+            else:
+                out[name] = np.asarray(value)
+        return out
+
+    def index(self) -> dict[str, Any]:
+        """The small ``run.json`` index."""
+        arm = self.scenario.get("arm", {})
+        return {
+            "controller": self.controller,
+            "scenario": self.scenario_name,
+            "arm_urdf": str(arm.get("urdf", "")),
+            "samples": self.samples,
+            "duration_s": float(self.t[-1]) if self.samples else 0.0,
+            "status": self.status,
+            "diverged": bool(self.diverged),
+        }
+
+
+def provenance(seed: int, command: list[str] | None = None) -> dict[str, Any]:
+    """Where a run came from: package versions, git revision, seed, command line, date.
+
+    Args:
+        seed: The scenario's seed.
+        command: The command line (default ``sys.argv``).
+    """
+    versions = {}
+    for package in ("uvms-dyn", "numpy", "scipy", "pin", "numba", "matplotlib"):
+        try:
+            versions[package] = metadata.version(package)
+        except metadata.PackageNotFoundError:
+            versions[package] = "not installed"
+    return {
+        "seed": seed,
+        "git_revision": _git_revision(),
+        "command": " ".join(sys.argv if command is None else command),
+        "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "packages": versions,
+    }
+
+
+def _git_revision() -> str:
+    """``<commit>`` of the checkout (``-dirty`` with local changes), or ``"unknown"``."""
+    def git(*arguments: str) -> str:
+        return subprocess.run(
+            ["git", *arguments],
+            cwd=assets.PROJECT_ROOT,
+            capture_output=True,
+            text=True,
+            check=True,
+            timeout=10,
+        ).stdout.strip()
+
+    try:
+        commit = git("rev-parse", "HEAD")
+        status = git("status", "--porcelain", "--untracked-files=no")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return f"{commit}-dirty" if status else commit
+
+
+def jsonable(value: Any) -> Any:
+    """Plain JSON data: arrays become lists, NaN and inf become None."""
+    if isinstance(value, Mapping):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, np.ndarray):
+        return jsonable(value.tolist())
+    if isinstance(value, list | tuple):
+        return [jsonable(v) for v in value]
+    if isinstance(value, np.generic):
+        return jsonable(value.item())
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def write_run(
+    record: RunRecord,
+    directory: str | Path,
+    force: bool = False,
+    figures: Callable[[RunRecord, Path], None] | None = None,
+) -> RunRecord:
+    """Write a run directory atomically.
+
+    Args:
+        record: The run.
+        directory: The new run directory.
+        force: Replace an existing directory (otherwise refused).
+        figures: Optional ``figures(record, folder)`` that writes ``*.png`` into the
+            (temporary) folder before it is moved into place.
+
+    Returns:
+        The record with ``path`` set to the directory.
+
+    Raises:
+        RunRecordError: the directory exists and ``force`` is false, or its parent
+            cannot be written.
+    """
+    target = Path(directory)
+    with new_directory(target, force) as staging:
+        np.savez(staging / "trajectory.npz", **record.arrays())
+        scenario_text = dump_toml({**record.scenario, "provenance": dict(record.provenance)})
+        (staging / "scenario.toml").write_text(scenario_text)
+        (staging / "metrics.json").write_text(
+            json.dumps(jsonable(record.metrics), indent=2, allow_nan=False) + "\n"
+        )
+        (staging / "run.json").write_text(json.dumps(record.index(), indent=2) + "\n")
+        written = _with_path(record, target)
+        if figures is not None:
+            figures(written, staging)
+    return written
+
+
+@contextmanager
+def new_directory(target: Path, force: bool) -> Iterator[Path]:
+    """Build a directory atomically: yield a staging folder beside ``target``, then move it in.
+
+    On a normal exit the staging folder replaces ``target`` (an existing ``target`` only
+    when ``force``); on any exception it is removed and ``target`` is left as it was.
+
+    Args:
+        target: The directory to create.
+        force: Replace an existing ``target``.
+
+    Raises:
+        RunRecordError: ``target`` exists and ``force`` is false, ``target`` is not a
+            directory, or the parent cannot be written.
+    """
+    if target.exists() and not force:
+        raise RunRecordError(f"{target}: already exists; choose another --out or pass --force")
+    if target.exists() and not target.is_dir():
+        raise RunRecordError(f"{target}: exists and is not a directory")
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
+    except OSError as exc:
+        raise RunRecordError(f"{target}: cannot create the directory: {exc}") from None
+    try:
+        yield staging
+        _move_into_place(staging, target, force)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+
+
+def _move_into_place(staging: Path, target: Path, force: bool) -> None:
+    if not target.exists():
+        try:
+            os.rename(staging, target)
+        except OSError as exc:
+            message = f"{target}: cannot move the new directory into place: {exc}"
+            raise RunRecordError(message) from None
+        return
+    if not force:
+        raise RunRecordError(f"{target}: appeared while writing; not overwritten")
+    old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=target.parent))
+    os.rename(target, old / "previous")
+    os.rename(staging, target)
+    shutil.rmtree(old, ignore_errors=True)
+
+
+def _with_path(record: RunRecord, path: Path) -> RunRecord:
+    fields = {name: getattr(record, name) for name in record.__dataclass_fields__}
+    fields["path"] = path
+    return RunRecord(**fields)
+
+
+def load_run(path: str | Path) -> RunRecord:
+    """Read a run directory written by :func:`write_run`.
+
+    Raises:
+        RunRecordError: not a directory, a missing file or array, an array of the
+            wrong shape, or unreadable JSON/TOML (the message names the file and field).
+    """
+    directory = Path(path)
+    if not directory.is_dir():
+        raise RunRecordError(f"{directory}: not a run directory (does not exist)")
+    missing = [name for name in FILES if not (directory / name).is_file()]
+    if missing:
+        raise RunRecordError(f"{directory}: not a run directory; missing {missing}")
+    try:
+        with np.load(directory / "trajectory.npz", allow_pickle=False) as stored:
+            arrays = {name: stored[name] for name in stored.files}
+    except (OSError, ValueError) as exc:
+        raise RunRecordError(f"{directory / 'trajectory.npz'}: unreadable: {exc}") from None
+    absent = [name for name in ARRAY_FIELDS if name not in arrays]
+    if absent:
+        raise RunRecordError(f"{directory / 'trajectory.npz'}: missing arrays {absent}")
+    _check_shapes(directory / "trajectory.npz", arrays)
+    try:
+        metrics_data = json.loads((directory / "metrics.json").read_text())
+        index = json.loads((directory / "run.json").read_text())
+        scenario = tomllib.loads((directory / "scenario.toml").read_text())
+    except (json.JSONDecodeError, tomllib.TOMLDecodeError, OSError) as exc:
+        raise RunRecordError(f"{directory}: unreadable metadata: {exc}") from None
+    if "controller" not in index:
+        raise RunRecordError(f"{directory / 'run.json'}: missing field 'controller'")
+    provenance_data = scenario.pop("provenance", {})
+    values: dict[str, Any] = {name: arrays[name] for name in ARRAY_FIELDS}
+    values["joint_names"] = arrays["joint_names"].astype(str)
+    values["controlled_joints"] = arrays["controlled_joints"].astype(str)
+    values["diverged"] = bool(arrays["diverged"])
+    values["status"] = str(arrays["status"])
+    return RunRecord(
+        **values,
+        controller=str(index["controller"]),
+        scenario=scenario,
+        provenance=provenance_data,
+        metrics=metrics_data,
+        path=directory,
+    )
+
+
+def _check_shapes(file: Path, arrays: Mapping[str, np.ndarray]) -> None:
+    count = arrays["t"].shape[0] if arrays["t"].ndim == 1 else -1
+    nv = arrays["joint_names"].shape[0]
+    n = arrays["controlled_joints"].shape[0]
+    expected = {"t": (count,), "diverged": (), "status": ()}
+    expected |= {name: (count, nv) for name in _N_BY_NV}
+    expected |= {name: (count, n) for name in _N_BY_N}
+    for name, shape in expected.items():
+        if count < 0 or arrays[name].shape != shape:
+            raise RunRecordError(
+                f"{file}: array {name!r} has shape {arrays[name].shape}, expected {shape} "
+                f"(N = {count}, nv = {nv}, n = {n})"
+            )

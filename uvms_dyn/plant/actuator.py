@@ -1,0 +1,260 @@
+"""Hydraulic joint actuators: command voltage U [V] → joint torque τ [N m] (spec §4).
+
+One model per joint (:data:`uvms_dyn.plant.arm.ACTUATOR_MODELS`), parameters from
+the arm's :class:`~uvms_dyn.plant.arm.ActuatorParams`, overridable:
+
+* ``ideal``: τ = λ U, λ = B_h K_v/(U_max − U₀) (the paper's eq. 3b); no dead
+  time, no state.
+* ``lag``: dead time, then a first-order lag of the voltage,
+  T_s ẋ + x = U(t − T_d), τ = λ x.
+* ``valve``: dead time → saturation u_s = clip(U(t − T_d), ±U_max) → deadband
+  x* = 0 if |u_s| ≤ U₀ else (u_s − U₀ sgn u_s)/(U_max − U₀) → spool lag
+  T_s ẋ_v + x_v = x* → τ = clip(B_h (K_v x_v − q̇), ±τ_max) − c_v q̇ − c_c tanh(q̇/q̇_s)
+  (viscous and smoothed Coulomb friction). For small speeds and an unsaturated,
+  settled spool, ∂τ/∂U = λ: the valve reduces to the ideal gain, plus the
+  hydraulic damping −B_h q̇ that the ideal model lacks.
+
+State, explicit so that the simulator owns it:
+
+* the continuous state x (one number per joint: the spool position x_v [−] for
+  ``valve``, the lagged voltage [V] for ``lag``, unused 0 for ``ideal``) is
+  part of the ODE state and integrated with the plant (:meth:`ActuatorBank.rate`);
+* the dead time is a FIFO of past commands (:class:`DelayLine`), advanced once
+  per plant step Δt; joint j's dead time is realised as round(T_d/Δt) steps
+  (:attr:`ActuatorBank.delay_steps`), and the delayed command is held over the
+  step. With a time constant T_s = 0 the lag is bypassed (x follows its target).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from uvms_dyn import validate
+from uvms_dyn.errors import InputError
+from uvms_dyn.plant import kernels
+from uvms_dyn.plant.arm import ACTUATOR_MODELS, ActuatorParams, ArmModel
+
+logger = logging.getLogger(__name__)
+
+_MODEL_CODES = {"ideal": 0.0, "lag": 1.0, "valve": 2.0}
+_FIELDS = [f.name for f in dataclasses.fields(ActuatorParams)]
+
+
+def _checked(params: ActuatorParams, joint: str) -> ActuatorParams:
+    """Return ``params`` after checking every field; InputError names the joint and field."""
+    if params.model not in ACTUATOR_MODELS:
+        raise InputError(
+            f"joint {joint!r}: actuator model {params.model!r}; valid: {list(ACTUATOR_MODELS)}"
+        )
+    for name in _FIELDS[1:]:
+        value = getattr(params, name)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+            raise InputError(
+                f"joint {joint!r}: actuator {name}={value!r}, expected a finite number"
+            )
+        if value < 0.0:
+            raise InputError(f"joint {joint!r}: actuator {name}={value!r}, expected >= 0")
+    for name in ("voltage_max", "no_load_speed", "pressure_gain", "torque_max", "velocity_scale"):
+        if getattr(params, name) <= 0.0:
+            raise InputError(
+                f"joint {joint!r}: actuator {name}={getattr(params, name)!r}, expected > 0"
+            )
+    if params.deadband >= params.voltage_max:
+        raise InputError(
+            f"joint {joint!r}: actuator deadband={params.deadband!r} V must be below "
+            f"voltage_max={params.voltage_max!r} V"
+        )
+    return params
+
+
+class DelayLine:
+    """FIFO of past commands that realises each joint's dead time.
+
+    The explicit state is ``buffer`` (past commands [V], shape (depth, nv), a
+    ring) and ``head`` (the row the next command goes to). :meth:`push` is
+    called once per plant step with that step's command U_n and returns the
+    delayed commands U_{n − d_j}; commands before the first push are ``initial``.
+
+    Args:
+        delay_steps: Dead time per joint in plant steps d_j >= 0, shape (nv,).
+        initial: Command assumed before t = 0 [V], shape (nv,).
+    """
+
+    def __init__(self, delay_steps: np.ndarray, initial: np.ndarray):
+        self.delay_steps = np.asarray(delay_steps, dtype=np.int64)
+        depth = int(self.delay_steps.max(initial=0)) + 1
+        self.buffer = np.tile(np.asarray(initial, dtype=float), (depth, 1))
+        self.head = 0
+
+    def push(self, command: np.ndarray) -> np.ndarray:
+        """Store this step's command [V], shape (nv,); return the delayed commands, shape (nv,).
+
+        Not validated (once per plant step in the simulator's loop).
+        """
+        delayed = kernels.delay_push(
+            self.buffer, self.head, self.delay_steps, np.asarray(command, dtype=float)
+        )
+        self.head = (self.head + 1) % self.buffer.shape[0]
+        return delayed
+
+    def copy(self) -> DelayLine:
+        """An independent copy of the FIFO state."""
+        other = DelayLine.__new__(DelayLine)
+        other.delay_steps = self.delay_steps
+        other.buffer = self.buffer.copy()
+        other.head = self.head
+        return other
+
+
+class ActuatorBank:
+    """The actuators of all joints, in velocity order.
+
+    Args:
+        arm: The arm; each joint's ``actuator`` parameters are the defaults.
+        step: Plant step Δt [s], the period of :meth:`DelayLine.push`.
+        model: If given, one of ``ACTUATOR_MODELS`` used for every joint.
+        overrides: Per joint name, a mapping of :class:`ActuatorParams` field
+            names to values (e.g. ``{"shoulder": {"dead_time": 0.1}}``).
+
+    Raises:
+        InputError: unknown joint, field or model (the message lists the valid
+            ones), or an invalid parameter value.
+
+    Attributes:
+        params: Resolved parameters per joint.
+        delay_steps: Dead time per joint in plant steps, shape (nv,) (0 for ``ideal``).
+        packed: Parameters packed for the compiled kernel, shape (nv, 11).
+    """
+
+    def __init__(
+        self,
+        arm: ArmModel,
+        step: float,
+        model: str | None = None,
+        overrides: Mapping[str, Mapping[str, Any]] | None = None,
+    ):
+        self.step = validate.positive("step", step)
+        self.nv = arm.nv
+        self.joint_names = arm.joint_names
+        if model is not None and model not in ACTUATOR_MODELS:
+            raise InputError(
+                f"actuator model {model!r} does not exist; valid models: {list(ACTUATOR_MODELS)}"
+            )
+        overrides = dict(overrides or {})
+        unknown = sorted(set(overrides) - set(arm.joint_names))
+        if unknown:
+            raise InputError(
+                f"actuator overrides for unknown joint(s) {unknown}; "
+                f"joints: {list(arm.joint_names)}"
+            )
+        params = []
+        for joint in arm.joints:
+            entry = (
+                joint.actuator
+                if model is None
+                else dataclasses.replace(joint.actuator, model=model)
+            )
+            changes = dict(overrides.get(joint.name, {}))
+            bad = sorted(set(changes) - set(_FIELDS))
+            if bad:
+                raise InputError(
+                    f"joint {joint.name!r}: unknown actuator parameter(s) {bad}; valid: {_FIELDS}"
+                )
+            params.append(_checked(dataclasses.replace(entry, **changes), joint.name))
+        self.params = tuple(params)
+        steps = []
+        for joint, p in zip(arm.joints, self.params, strict=True):
+            exact = p.dead_time / self.step
+            count = 0 if p.model == "ideal" else round(exact)
+            if p.model != "ideal" and abs(exact - count) > 1e-6:
+                logger.info(
+                    "joint %r: dead time %g s is not a multiple of the plant step %g s; "
+                    "realised as %d steps",
+                    joint.name,
+                    p.dead_time,
+                    self.step,
+                    count,
+                )
+            steps.append(count)
+        self.delay_steps = np.array(steps, dtype=np.int64)
+        self.packed = np.array([self._pack(p) for p in self.params])
+
+    @staticmethod
+    def _pack(p: ActuatorParams) -> list[float]:
+        row = [0.0] * kernels.ACTUATOR_WIDTH
+        row[kernels.A_MODEL] = _MODEL_CODES[p.model]
+        row[kernels.A_GAIN] = p.gain
+        row[kernels.A_TIME_CONSTANT] = p.spool_time_constant
+        row[kernels.A_VOLTAGE_MAX] = p.voltage_max
+        row[kernels.A_DEADBAND] = p.deadband
+        row[kernels.A_NO_LOAD_SPEED] = p.no_load_speed
+        row[kernels.A_PRESSURE_GAIN] = p.pressure_gain
+        row[kernels.A_TORQUE_MAX] = p.torque_max
+        row[kernels.A_VISCOUS] = p.viscous
+        row[kernels.A_COULOMB] = p.coulomb
+        row[kernels.A_VELOCITY_SCALE] = p.velocity_scale
+        return row
+
+    @property
+    def models(self) -> tuple[str, ...]:
+        """Actuator model per joint."""
+        return tuple(p.model for p in self.params)
+
+    @property
+    def gains(self) -> np.ndarray:
+        """Small-speed voltage-to-torque gains λ [N m/V], shape (nv,)."""
+        return np.array([p.gain for p in self.params])
+
+    def delay_line(self, initial: np.ndarray | None = None) -> DelayLine:
+        """A fresh dead-time FIFO holding the command ``initial`` [V] (default 0), shape (nv,)."""
+        start = (
+            np.zeros(self.nv) if initial is None else validate.vector("initial", initial, self.nv)
+        )
+        return DelayLine(self.delay_steps, start)
+
+    def settled_state(self, command: np.ndarray) -> np.ndarray:
+        """Continuous state at rest under a constant command U [V], shape (nv,) → (nv,).
+
+        The spool position x* for ``valve``, the voltage for ``lag``, 0 for ``ideal``.
+        """
+        u = validate.vector("command", command, self.nv)
+        state = np.zeros(self.nv)
+        for j, p in enumerate(self.params):
+            if p.model == "lag":
+                state[j] = u[j]
+            elif p.model == "valve":
+                us = float(np.clip(u[j], -p.voltage_max, p.voltage_max))
+                if abs(us) > p.deadband:
+                    state[j] = (us - p.deadband * np.sign(us)) / (p.voltage_max - p.deadband)
+        return state
+
+    def output(
+        self, state: ArrayLike, command: ArrayLike, velocity: ArrayLike
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Torque and state rate for the delayed command.
+
+        Args:
+            state: Continuous actuator state x, shape (nv,).
+            command: Delayed command U(t − T_d) [V], shape (nv,) (from :meth:`DelayLine.push`).
+            velocity: Joint velocities q̇ [rad/s], shape (nv,).
+
+        Returns:
+            (τ [N m], ẋ [1/s | V/s]), each shape (nv,).
+
+        Raises:
+            InputError: wrong shape or non-finite entry (names the argument).
+        """
+        x = validate.vector("state", state, self.nv)
+        u = validate.vector("command", command, self.nv)
+        qd = validate.vector("velocity", velocity, self.nv)
+        return kernels.actuator_output(self.packed, x, u, qd)
+
+    def torque(self, state: ArrayLike, command: ArrayLike, velocity: ArrayLike) -> np.ndarray:
+        """Actuator torque τ [N m], shape (nv,); arguments as :meth:`output`."""
+        return self.output(state, command, velocity)[0]

@@ -1,0 +1,419 @@
+"""The underwater arm plant: rigid body from Pinocchio, hydrodynamics compiled.
+
+Joint-space model (q, q̇ in Pinocchio's velocity order; SI units; frames as in
+:mod:`uvms_dyn.plant.arm`), shared/specs/hydrodynamics.md §2::
+
+    M(q) q̈ + b(q, q̇, t) = τ
+    M = M_RB(q) + M_A(q),          M_A = Σ_i J_iᵀ M_A,i J_i
+    b = C_RB q̇ + g(q) + b_A + b_D + b_B
+    b_A = Σ_i J_iᵀ [M_A,i â_r,i + ν_r,i ×* (M_A,i ν_r,i)]      â_r,i = J̇_i q̇ + [ω_i × R_iᵀv_c; 0]
+    b_D = −Σ_i J_iᵀ w_D,i(ν_r,i)                              drag, relative to the water
+    b_B = −Σ_i J_iᵀ w_B,i(q)                                  buoyancy ρgV_i at the CoB
+
+J_i is the LOCAL Jacobian of the joint that carries link i, ν_r,i = J_i q̇ −
+[R_iᵀ v_c; 0] the link's twist relative to the water. Added mass is part of M,
+so the acceleration is solved implicitly (never an external force computed from
+a previous acceleration, which is unstable for links whose added mass exceeds
+their rigid mass). M_RB, C_RB q̇ + g and g come from Pinocchio (``crba``,
+``nonLinearEffects``, ``computeGeneralizedGravity``); the link kinematics, the
+hydrodynamic terms and the Cholesky solve run in one compiled kernel
+(:mod:`uvms_dyn.plant.kernels`). Any tree of 1-DOF revolute/prismatic joints works.
+
+Public methods validate their arguments (:class:`~uvms_dyn.errors.InputError`
+naming the argument); :meth:`Plant.acceleration` and
+:meth:`ActuatedPlant.derivative` are the unvalidated hot paths for the simulator.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike
+
+from uvms_dyn import validate
+from uvms_dyn.errors import InputError, ModelError
+from uvms_dyn.plant import kernels
+from uvms_dyn.plant.actuator import ActuatorBank
+from uvms_dyn.plant.arm import ArmModel
+from uvms_dyn.plant.hydro import link_table
+from uvms_dyn.plant.water import Water
+
+
+def chain_layout(model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
+    """Joint placements and axes of a Pinocchio model packed for the kernel.
+
+    Args:
+        model: A model whose joints are all 1-DOF revolute or prismatic.
+
+    Returns:
+        chain, shape (n, 16), and tree, shape (n, 2) (layout in :mod:`uvms_dyn.plant.kernels`).
+
+    Raises:
+        ModelError: a joint that is neither a pure rotation nor a pure translation.
+    """
+    data = model.createData()
+    pin.computeJointJacobians(model, data, pin.neutral(model))
+    n = model.njoints - 1
+    chain = np.zeros((n, 16))
+    tree = np.zeros((n, 2), dtype=np.int64)
+    for j in range(n):
+        joint = model.joints[j + 1]
+        if joint.nq != 1 or joint.nv != 1:
+            raise ModelError(
+                f"joint {model.names[j + 1]!r} ({joint.shortname()}) is not a 1-DOF joint"
+            )
+        motion = pin.getJointJacobian(model, data, j + 1, pin.LOCAL)[:, joint.idx_v]
+        linear, angular = motion[:3], motion[3:]
+        if np.allclose(linear, 0.0, atol=1e-12) and math.isclose(np.linalg.norm(angular), 1.0):
+            axis, kind = angular, 0.0
+        elif np.allclose(angular, 0.0, atol=1e-12) and math.isclose(np.linalg.norm(linear), 1.0):
+            axis, kind = linear, 1.0
+        else:
+            raise ModelError(
+                f"joint {model.names[j + 1]!r} ({joint.shortname()}): motion subspace "
+                f"{motion.round(6).tolist()} "
+                "is neither a unit rotation nor a unit translation"
+            )
+        placement = model.jointPlacements[j + 1]
+        chain[j, :9] = placement.rotation.ravel()
+        chain[j, 9:12] = placement.translation
+        chain[j, 12:15] = axis
+        chain[j, 15] = kind
+        tree[j] = (model.parents[j + 1] - 1, joint.idx_v)
+    return chain, tree
+
+
+class DynamicsTerms(NamedTuple):
+    """The separate terms of M q̈ + b = τ at one state; forces [N m | N], shape (nv,).
+
+    Attributes:
+        mass_rigid: M_RB(q), shape (nv, nv).
+        mass_added: M_A(q) = Σ JᵢᵀM_A,iJᵢ, shape (nv, nv).
+        coriolis_rigid: Rigid Coriolis/centripetal C_RB(q, q̇) q̇.
+        gravity: g(q) = ∂U_g/∂q.
+        buoyancy: b_B(q) = ∂U_B/∂q (the buoyancy *torque* is −b_B).
+        added_mass: b_A: M_A J̇q̇, the Munk/Coriolis terms ν_r ×* (M_A ν_r) and the
+            current terms.
+        drag: b_D: linear, axial and cross-flow drag relative to the water (the
+            drag torque is −b_D).
+    """
+
+    mass_rigid: np.ndarray
+    mass_added: np.ndarray
+    coriolis_rigid: np.ndarray
+    gravity: np.ndarray
+    buoyancy: np.ndarray
+    added_mass: np.ndarray
+    drag: np.ndarray
+
+    @property
+    def mass(self) -> np.ndarray:
+        """M = M_RB + M_A, shape (nv, nv)."""
+        return self.mass_rigid + self.mass_added
+
+    @property
+    def bias(self) -> np.ndarray:
+        """B = C_RB q̇ + g + b_B + b_A + b_D, shape (nv,)."""
+        return self.coriolis_rigid + self.gravity + self.buoyancy + self.added_mass + self.drag
+
+
+class LinkWrenches(NamedTuple):
+    """Hydrodynamic state of every link, LOCAL frame of its joint, shape (nl, 6) each.
+
+    Attributes:
+        relative_twist: ν_r = J q̇ − [Rᵀv_c; 0] [m/s, rad/s].
+        added_mass: −(M_A â_r + ν_r ×* (M_A ν_r)) [N, N m]: the fluid's added-mass
+            wrench on the link apart from the acceleration term −M_A ν̇ (which
+            lives in the mass matrix).
+        drag: Drag wrench on the link [N, N m].
+        buoyancy: Buoyancy wrench on the link [N, N m].
+    """
+
+    relative_twist: np.ndarray
+    added_mass: np.ndarray
+    drag: np.ndarray
+    buoyancy: np.ndarray
+
+    @property
+    def total(self) -> np.ndarray:
+        """Sum of the three wrenches, shape (nl, 6)."""
+        return self.added_mass + self.drag + self.buoyancy
+
+
+class Energy(NamedTuple):
+    """Mechanical energy of the arm and the water it carries [J].
+
+    Attributes:
+        kinetic_rigid: ½ q̇ᵀ M_RB q̇.
+        kinetic_added: ½ q̇ᵀ M_A q̇ (kinetic energy of the water, at rest far away).
+        potential_gravity: U_g = Σ m_i g z_CoM,i.
+        potential_buoyancy: U_B = −Σ ρ g V_i z_CoB,i.
+    """
+
+    kinetic_rigid: float
+    kinetic_added: float
+    potential_gravity: float
+    potential_buoyancy: float
+
+    @property
+    def kinetic(self) -> float:
+        """Kinetic energy, rigid plus added [J]."""
+        return self.kinetic_rigid + self.kinetic_added
+
+    @property
+    def total(self) -> float:
+        """Kinetic plus potential energy [J]."""
+        return self.kinetic + self.potential_gravity + self.potential_buoyancy
+
+
+def _time(t: object) -> float:
+    try:
+        value = float(t)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise InputError(f"t: expected a time in seconds, got {t!r}") from None
+    if not math.isfinite(value):
+        raise InputError(f"t: expected a finite time in seconds, got {t!r}")
+    return value
+
+
+class Plant:
+    """Forward and inverse dynamics of an arm in water.
+
+    Args:
+        arm: The arm (its Pinocchio model is copied, never modified).
+        water: Density, gravity and current; default ``Water.from_arm(arm)``.
+
+    Attributes:
+        arm: The arm.
+        water: The water.
+        nv: Number of joints.
+        model: Pinocchio model with gravity −g ẑ (a copy of ``arm.model``).
+        data: Pinocchio data used by every call (a plant is not thread-safe).
+    """
+
+    def __init__(self, arm: ArmModel, water: Water | None = None):
+        self.arm = arm
+        self.water = Water.from_arm(arm) if water is None else water
+        self.nv = arm.nv
+        self.model = pin.Model(arm.model)
+        self.model.gravity = pin.Motion(np.array([0.0, 0.0, -self.water.gravity, 0.0, 0.0, 0.0]))
+        self.data = self.model.createData()
+        self._chain, self._tree = chain_layout(self.model)
+        density = arm.environment.density
+        scale = self.water.density / density if density > 0.0 else 1.0
+        self._links = link_table(arm.links, self.water.density, self.water.gravity, scale)
+        self._zeros = np.zeros(self.nv)
+        # data.M and data.nle are numpy views of Pinocchio's storage, updated in place by
+        # crba / nonLinearEffects: taken once, they save two conversions per evaluation.
+        self._mass_view = self.data.M
+        self._nle_view = self.data.nle
+        links = self._links
+        self._constants = (self._chain, self._tree, links.ints, links.values, links.strips)
+        self._check_kinematics()
+
+    def _check_kinematics(self) -> None:
+        """Compare the kernel's joint poses with Pinocchio's at a fixed configuration."""
+        q = np.linspace(-0.7, 0.9, self.nv)
+        rotation, position, *_ = kernels.chain_kinematics(
+            self._chain, self._tree, q, self._zeros, self.nv
+        )
+        pin.forwardKinematics(self.model, self.data, q)
+        for j in range(self.model.njoints - 1):
+            placement = self.data.oMi[j + 1]
+            if not (
+                np.allclose(rotation[j], placement.rotation, atol=1e-9)
+                and np.allclose(position[j], placement.translation, atol=1e-9)
+            ):
+                raise ModelError(
+                    f"{self.arm.path}: joint {self.model.names[j + 1]!r}: its motion is not "
+                    "a rotation "
+                    "about or translation along a fixed axis as the plant assumes"
+                )
+
+    # ------------------------------------------------------------------ validation helpers
+
+    def _vector(self, name: str, value: ArrayLike | None) -> np.ndarray:
+        array = validate.vector(name, value, self.nv)
+        # the kernels take writable contiguous arrays (one compiled signature)
+        if not (array.flags.writeable and array.flags.c_contiguous):
+            array = array.copy()
+        return array
+
+    def _current(self, t: object) -> np.ndarray:
+        return np.array(self.water.current.velocity(_time(t)), dtype=float)
+
+    def _hydro(self, q: np.ndarray, v: np.ndarray, current: np.ndarray) -> tuple[np.ndarray, ...]:
+        return kernels.hydro_terms(*self._constants, q, v, current)
+
+    # ------------------------------------------------------------------ hot path
+
+    def acceleration(
+        self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, current: np.ndarray
+    ) -> np.ndarray:
+        """q̈ [rad/s²], shape (nv,), WITHOUT argument validation (the simulator's hot path).
+
+        Args:
+            q: Joint positions [rad], float64 array of shape (nv,).
+            v: Joint velocities [rad/s], float64 array of shape (nv,).
+            tau: Joint torques [N m], float64 array of shape (nv,).
+            current: World current velocity [m/s], float64 array of shape (3,).
+
+        Returns:
+            The accelerations; NaN entries if the state made M singular.
+        """
+        pin.crba(self.model, self.data, q)
+        pin.nonLinearEffects(self.model, self.data, q, v)
+        return kernels.forward_dynamics(
+            *self._constants, q, v, current, self._mass_view, self._nle_view, tau
+        )
+
+    # ------------------------------------------------------------------ validated API
+
+    def forward_dynamics(
+        self, q: ArrayLike, v: ArrayLike, tau: ArrayLike, t: float = 0.0
+    ) -> np.ndarray:
+        """q̈ = M⁻¹(τ − b) [rad/s²], shape (nv,).
+
+        Args:
+            q: Joint positions [rad], shape (nv,).
+            v: Joint velocities [rad/s], shape (nv,).
+            tau: Joint torques [N m], shape (nv,).
+            t: Time [s] (for the current).
+
+        Raises:
+            InputError: wrong shape or non-finite entry (names the argument).
+        """
+        q, v, tau = self._vector("q", q), self._vector("v", v), self._vector("tau", tau)
+        return self.acceleration(q, v, tau, self._current(t))
+
+    def terms(self, q: ArrayLike, v: ArrayLike, t: float = 0.0) -> DynamicsTerms:
+        """Every term of M q̈ + b = τ separately (see :class:`DynamicsTerms`).
+
+        Args:
+            q: Joint positions [rad], shape (nv,).
+            v: Joint velocities [rad/s], shape (nv,).
+            t: Time [s] (for the current).
+        """
+        q, v = self._vector("q", q), self._vector("v", v)
+        current = self._current(t)
+        mass_rigid = pin.crba(self.model, self.data, q).copy()
+        mass_rigid = np.triu(mass_rigid) + np.triu(mass_rigid, 1).T
+        nonlinear = pin.nonLinearEffects(self.model, self.data, q, v).copy()
+        gravity = pin.computeGeneralizedGravity(self.model, self.data, q).copy()
+        added, b_added, b_drag, b_buoyancy, *_ = self._hydro(q, v, current)
+        return DynamicsTerms(
+            mass_rigid, added, nonlinear - gravity, gravity, b_buoyancy, b_added, b_drag
+        )
+
+    def mass_matrix(self, q: ArrayLike) -> np.ndarray:
+        """M(q) = M_RB + M_A [kg m² | kg], shape (nv, nv), symmetric positive definite."""
+        return self.terms(q, self._zeros).mass
+
+    def bias(self, q: ArrayLike, v: ArrayLike, t: float = 0.0) -> np.ndarray:
+        """b(q, q̇, t) [N m], shape (nv,): everything but τ in M q̈ + b = τ."""
+        return self.terms(q, v, t).bias
+
+    def inverse_dynamics(
+        self, q: ArrayLike, v: ArrayLike, qdd: ArrayLike, t: float = 0.0
+    ) -> np.ndarray:
+        """τ = M q̈ + b [N m], shape (nv,), for accelerations ``qdd`` [rad/s²], shape (nv,)."""
+        qdd = self._vector("qdd", qdd)
+        terms = self.terms(q, v, t)
+        return terms.mass @ qdd + terms.bias
+
+    def link_wrenches(self, q: ArrayLike, v: ArrayLike, t: float = 0.0) -> LinkWrenches:
+        """Relative twist and hydrodynamic wrenches of every link in ``arm.links`` order."""
+        q, v = self._vector("q", q), self._vector("v", v)
+        *_, nu_r, w_added, w_drag, w_buoyancy = self._hydro(q, v, self._current(t))
+        return LinkWrenches(nu_r, -w_added, w_drag, w_buoyancy)
+
+    def energy(self, q: ArrayLike, v: ArrayLike) -> Energy:
+        """Kinetic (rigid + added, water at rest) and potential (gravity + buoyancy) energy [J]."""
+        q, v = self._vector("q", q), self._vector("v", v)
+        terms = self.terms(q, v)
+        potential_gravity = pin.computePotentialEnergy(self.model, self.data, q)
+        pin.forwardKinematics(self.model, self.data, q)
+        heights = [
+            self.data.oMi[link.joint_id].act(np.asarray(link.center_of_buoyancy))[2]
+            for link in self.arm.links
+        ]
+        volumes = np.array([link.volume for link in self.arm.links])
+        potential_buoyancy = (
+            -self.water.density * self.water.gravity * float(np.dot(volumes, heights))
+        )
+        return Energy(
+            0.5 * float(v @ terms.mass_rigid @ v),
+            0.5 * float(v @ terms.mass_added @ v),
+            float(potential_gravity),
+            potential_buoyancy,
+        )
+
+
+class ActuatedPlant:
+    """The plant driven by its actuators, as one ODE on y = [q, q̇, x_act], shape (3 nv,).
+
+    x_act is the actuators' continuous state (:mod:`uvms_dyn.plant.actuator`); the
+    dead-time FIFO stays outside y and is advanced once per plant step by the
+    caller (``command = delay_line.push(U)``), its output held over the step.
+
+    Args:
+        plant: The plant.
+        actuators: The actuator bank of the same arm.
+    """
+
+    def __init__(self, plant: Plant, actuators: ActuatorBank):
+        if actuators.nv != plant.nv:
+            raise InputError(f"actuators: bank for {actuators.nv} joints, plant has {plant.nv}")
+        self.plant = plant
+        self.actuators = actuators
+        self.nv = plant.nv
+        self.size = 3 * plant.nv
+        self._constants = (*plant._constants, actuators.packed)
+
+    def state(
+        self, q: ArrayLike, v: ArrayLike, actuator_state: ArrayLike | None = None
+    ) -> np.ndarray:
+        """Pack y = [q [rad], q̇ [rad/s], x_act] (x_act default 0), shape (3 nv,)."""
+        parts = [self.plant._vector("q", q), self.plant._vector("v", v)]
+        parts.append(
+            np.zeros(self.nv)
+            if actuator_state is None
+            else self.plant._vector("actuator_state", actuator_state)
+        )
+        return np.concatenate(parts)
+
+    def split(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Views (q, q̇, x_act) of a state y, each shape (nv,)."""
+        n = self.nv
+        return y[:n], y[n : 2 * n], y[2 * n :]
+
+    def derivative(self, t: float, y: np.ndarray, command: np.ndarray) -> np.ndarray:
+        """ẏ = [q̇, q̈, ẋ_act], shape (3 nv,), WITHOUT argument validation (hot path).
+
+        Args:
+            t: Time [s] (for the current).
+            y: State, float64 array of shape (3 nv,).
+            command: Delayed command U(t − T_d) [V], float64 array of shape (nv,).
+        """
+        plant = self.plant
+        n = self.nv
+        q = y[:n]
+        pin.crba(plant.model, plant.data, q)
+        pin.nonLinearEffects(plant.model, plant.data, q, y[n : 2 * n])
+        return kernels.state_derivative(
+            *self._constants,
+            y,
+            command,
+            plant.water.current.velocity(t),
+            plant._mass_view,
+            plant._nle_view,
+        )
+
+    def torque(self, y: ArrayLike, command: ArrayLike) -> np.ndarray:
+        """Actuator torque τ [N m], shape (nv,), at state y for the delayed command [V]."""
+        y = validate.vector("y", y, self.size)
+        _, v, x = self.split(y)
+        return self.actuators.torque(x, command, v)

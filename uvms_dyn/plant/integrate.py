@@ -1,0 +1,74 @@
+"""Fixed-step classical Runge–Kutta (RK4) on a flat state vector.
+
+The derivative is any callable ``derivative(t, y, *args) -> ẏ`` with y and ẏ
+float64 vectors of the same shape (n,); extra arguments (e.g. the delayed actuator
+command, held over the step) are passed unchanged to all four stages. For
+the arm, :meth:`uvms_dyn.plant.dynamics.ActuatedPlant.derivative` is such a callable.
+The stage combinations run compiled (:func:`uvms_dyn.plant.kernels.axpy`,
+:func:`~uvms_dyn.plant.kernels.rk4_combine`): in numpy they would cost ~1 µs per
+operation, about 8 µs of a ~35 µs plant step.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from uvms_dyn import validate
+from uvms_dyn.errors import InputError
+from uvms_dyn.plant import kernels
+
+Derivative = Callable[..., np.ndarray]
+
+
+def rk4_step(derivative: Derivative, t: float, y: np.ndarray, h: float, *args: Any) -> np.ndarray:
+    """One RK4 step of size h [s] from (t, y); returns y(t + h), a new array.
+
+    No argument validation (hot path): y and every ẏ must be float64 vectors of
+    shape (n,), h > 0.
+    """
+    half = 0.5 * h
+    k1 = derivative(t, y, *args)
+    k2 = derivative(t + half, kernels.axpy(y, half, k1), *args)
+    k3 = derivative(t + half, kernels.axpy(y, half, k2), *args)
+    k4 = derivative(t + h, kernels.axpy(y, h, k3), *args)
+    return kernels.rk4_combine(y, h, k1, k2, k3, k4)
+
+
+def rk4_solve(
+    derivative: Derivative,
+    y0: object,
+    h: float,
+    steps: int,
+    t0: float = 0.0,
+    args: tuple[Any, ...] = (),
+) -> tuple[np.ndarray, np.ndarray]:
+    """Integrate ``steps`` RK4 steps of size h [s] from y0 at t0 [s].
+
+    Args:
+        derivative: ``derivative(t, y, *args) -> ẏ``.
+        y0: Initial state, shape (n,).
+        h: Step [s], > 0.
+        steps: Number of steps, >= 0.
+        t0: Initial time [s].
+        args: Extra arguments of ``derivative``, constant over the run.
+
+    Returns:
+        (times, states): shape (steps + 1,) [s] and (steps + 1, n), including the start.
+
+    Raises:
+        InputError: non-finite y0, h <= 0 or a negative number of steps.
+    """
+    y = np.array(y0, dtype=float)
+    y = np.array(validate.vector("y0", y.ravel(), y.size))
+    h = validate.positive("h", h)
+    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
+        raise InputError(f"steps: expected an integer >= 0, got {steps!r}")
+    states = np.empty((steps + 1, y.size))
+    states[0] = y
+    for k in range(steps):
+        y = rk4_step(derivative, t0 + k * h, y, h, *args)
+        states[k + 1] = y
+    return t0 + h * np.arange(steps + 1), states
