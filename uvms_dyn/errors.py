@@ -18,6 +18,8 @@ joint, and the value that was received.
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Iterable
 from typing import Any
 
 
@@ -68,3 +70,12 @@ class RunRecordError(UvmsError):
 
 class ViewerError(UvmsError):
     """The meshcat viewer could not be started or could not show what was asked."""
+
+
+def did_you_mean(name: object, valid: Iterable[object]) -> str:
+    """The hint ``" (did you mean 'x'?)"`` for the valid name closest to ``name``, else ``""``.
+
+    Every "unknown name" message of the project appends it, so a typo names its fix.
+    """
+    close = difflib.get_close_matches(str(name), [str(v) for v in valid], n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""

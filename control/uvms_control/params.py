@@ -22,7 +22,6 @@ naming the controller, the parameter and the value received.
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields, replace
 from numbers import Real
@@ -30,7 +29,7 @@ from typing import Any, ClassVar, Self
 
 import numpy as np
 
-from uvms_dyn.errors import ControllerError
+from uvms_dyn.errors import ControllerError, did_you_mean
 
 PerJoint = float | tuple[float, ...]
 """A number for every joint, or one number per joint."""
@@ -129,10 +128,8 @@ class ControllerParams:
         valid = self.names()
         for key in mapping:
             if key not in valid:
-                close = difflib.get_close_matches(str(key), valid, n=1)
-                hint = f" (did you mean {close[0]!r}?)" if close else ""
                 raise ControllerError(
-                    f"{self.controller}: unknown parameter {key!r}{hint}; "
+                    f"{self.controller}: unknown parameter {key!r}{did_you_mean(key, valid)}; "
                     f"valid parameters: {', '.join(valid)}"
                 )
         return replace(self, **dict(mapping))

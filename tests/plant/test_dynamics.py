@@ -19,9 +19,9 @@ from tests.support.reference_plant import (
     without_drag,
 )
 from uvms_dyn.errors import InputError, ModelError
-from uvms_dyn.plant import kernels
 from uvms_dyn.plant.dynamics import Plant, chain_layout
 from uvms_dyn.plant.integrate import rk4_solve
+from uvms_dyn.plant.kernels.kinematics import chain_kinematics
 from uvms_dyn.plant.water import Water
 
 CURRENT = np.array([0.25, -0.15, 0.1])
@@ -44,7 +44,7 @@ def test_kernel_kinematics_match_pinocchio(name):
     model, data = plant.model, plant.data
     for _ in range(5):
         q, v = random_state(arm, rng)
-        rotation, position, twist, bias, jacobian = kernels.chain_kinematics(
+        rotation, position, twist, bias, jacobian = chain_kinematics(
             plant._chain, plant._tree, q, v, arm.nv
         )
         pin.forwardKinematics(model, data, q, v, np.zeros(arm.nv))

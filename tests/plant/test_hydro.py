@@ -9,7 +9,6 @@ import pytest
 
 from tests.support.reference_plant import ARM_NAMES, arm_by_name, random_state
 from uvms_dyn.errors import ModelError
-from uvms_dyn.plant import kernels
 from uvms_dyn.plant.arm import Environment
 from uvms_dyn.plant.dynamics import Plant
 from uvms_dyn.plant.envelope import derive_link_hydro
@@ -21,6 +20,7 @@ from uvms_dyn.plant.hydro import (
     spheroid_axial_coefficient,
     strip_added_mass,
 )
+from uvms_dyn.plant.kernels.spatial import force_cross
 from uvms_dyn.plant.water import Water
 
 
@@ -85,7 +85,7 @@ def test_added_mass_coriolis_does_no_work(name):
         for _ in range(5):
             nu = rng.standard_normal(6)
             momentum = added @ nu
-            coriolis = kernels.force_cross(nu, momentum)
+            coriolis = force_cross(nu, momentum)
             expected = pin.Motion(nu).cross(pin.Force(momentum)).vector
             np.testing.assert_allclose(
                 coriolis, expected, atol=1e-13 * max(1.0, np.abs(expected).max())

@@ -18,7 +18,6 @@ names. :meth:`Scenario.to_mapping` gives back every resolved value, and
 
 from __future__ import annotations
 
-import difflib
 import math
 import tomllib
 from collections.abc import Iterable, Mapping, Sequence
@@ -30,7 +29,13 @@ import numpy as np
 from uvms_control import controller_names, preset_params
 
 from uvms_dyn import assets
-from uvms_dyn.errors import ControllerError, InputError, ModelError, ScenarioError
+from uvms_dyn.errors import (
+    ControllerError,
+    InputError,
+    ModelError,
+    ScenarioError,
+    did_you_mean,
+)
 from uvms_dyn.plant.arm import ACTUATOR_MODELS, ArmModel, load_arm
 from uvms_dyn.plant.water import CURRENT_MODELS, make_current
 
@@ -295,8 +300,7 @@ class _Table:
         if not isinstance(value, str):
             raise self.error(self.key(name), value, "expected a string")
         if choices is not None and value not in choices:
-            close = difflib.get_close_matches(value, list(choices), n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            hint = did_you_mean(value, choices)
             raise self.error(self.key(name), value, f"unknown name{hint}; valid: {list(choices)}")
         return value
 
@@ -348,8 +352,7 @@ class _Table:
         """Reject keys nobody asked for, suggesting the nearest valid key."""
         for name in self.data:
             if name not in self.known:
-                close = difflib.get_close_matches(str(name), self.known, n=1)
-                hint = f" (did you mean {self.key(close[0])!r}?)" if close else ""
+                hint = did_you_mean(self.key(name), [self.key(k) for k in self.known])
                 raise ScenarioError(
                     f"{self.sources.where(self.key(name))}: unknown key {self.key(name)!r}"
                     f"{hint}; valid keys here: {[self.key(k) for k in self.known]}"
@@ -632,8 +635,7 @@ def _joint_list(table: _Table, key: str, value: Any, arm: ArmModel) -> tuple[str
         raise table.error(key, value, "expected a non-empty list of joint names")
     for name in value:
         if name not in arm.joint_names:
-            close = difflib.get_close_matches(name, arm.joint_names, n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            hint = did_you_mean(name, arm.joint_names)
             raise table.error(
                 key, value, f"unknown joint {name!r}{hint}; joints: {list(arm.joint_names)}"
             )
@@ -660,8 +662,7 @@ def _controllers(table: _Table) -> tuple[ControllerChoice, ...]:
     choices = []
     for name in names_raw:
         if name not in valid:
-            close = difflib.get_close_matches(name, valid, n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            hint = did_you_mean(name, valid)
             raise table.error(
                 "controllers.names", names_raw, f"unknown controller {name!r}{hint}; valid: {valid}"
             )

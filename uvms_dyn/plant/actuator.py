@@ -37,8 +37,8 @@ from numpy.typing import ArrayLike
 
 from uvms_dyn import validate
 from uvms_dyn.errors import InputError
-from uvms_dyn.plant import kernels
 from uvms_dyn.plant.arm import ACTUATOR_MODELS, ActuatorParams, ArmModel
+from uvms_dyn.plant.kernels import actuator as kernels
 
 logger = logging.getLogger(__name__)
 

@@ -35,10 +35,12 @@ from numpy.typing import ArrayLike
 
 from uvms_dyn import validate
 from uvms_dyn.errors import InputError, ModelError
-from uvms_dyn.plant import kernels
 from uvms_dyn.plant.actuator import ActuatorBank
 from uvms_dyn.plant.arm import ArmModel
 from uvms_dyn.plant.hydro import link_table
+from uvms_dyn.plant.kernels import dynamics as dynamics_kernels
+from uvms_dyn.plant.kernels import hydro as hydro_kernels
+from uvms_dyn.plant.kernels import kinematics
 from uvms_dyn.plant.water import Water
 
 
@@ -217,7 +219,7 @@ class Plant:
     def _check_kinematics(self) -> None:
         """Compare the kernel's joint poses with Pinocchio's at a fixed configuration."""
         q = np.linspace(-0.7, 0.9, self.nv)
-        rotation, position, *_ = kernels.chain_kinematics(
+        rotation, position, *_ = kinematics.chain_kinematics(
             self._chain, self._tree, q, self._zeros, self.nv
         )
         pin.forwardKinematics(self.model, self.data, q)
@@ -246,7 +248,7 @@ class Plant:
         return np.array(self.water.current.velocity(_time(t)), dtype=float)
 
     def _hydro(self, q: np.ndarray, v: np.ndarray, current: np.ndarray) -> tuple[np.ndarray, ...]:
-        return kernels.hydro_terms(*self._constants, q, v, current)
+        return hydro_kernels.hydro_terms(*self._constants, q, v, current)
 
     # ------------------------------------------------------------------ hot path
 
@@ -266,7 +268,7 @@ class Plant:
         """
         pin.crba(self.model, self.data, q)
         pin.nonLinearEffects(self.model, self.data, q, v)
-        return kernels.forward_dynamics(
+        return dynamics_kernels.forward_dynamics(
             *self._constants, q, v, current, self._mass_view, self._nle_view, tau
         )
 
@@ -403,7 +405,7 @@ class ActuatedPlant:
         q = y[:n]
         pin.crba(plant.model, plant.data, q)
         pin.nonLinearEffects(plant.model, plant.data, q, y[n : 2 * n])
-        return kernels.state_derivative(
+        return dynamics_kernels.state_derivative(
             *self._constants,
             y,
             command,

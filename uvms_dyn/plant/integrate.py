@@ -4,8 +4,8 @@ The derivative is any callable ``derivative(t, y, *args) -> ẏ`` with y and ẏ
 float64 vectors of the same shape (n,); extra arguments (e.g. the delayed actuator
 command, held over the step) are passed unchanged to all four stages. For
 the arm, :meth:`uvms_dyn.plant.dynamics.ActuatedPlant.derivative` is such a callable.
-The stage combinations run compiled (:func:`uvms_dyn.plant.kernels.axpy`,
-:func:`~uvms_dyn.plant.kernels.rk4_combine`): in numpy they would cost ~1 µs per
+The stage combinations run compiled (:func:`uvms_dyn.plant.kernels.integrate.axpy`,
+:func:`~uvms_dyn.plant.kernels.integrate.rk4_combine`): in numpy they would cost ~1 µs per
 operation, about 8 µs of a ~35 µs plant step.
 """
 
@@ -18,7 +18,7 @@ import numpy as np
 
 from uvms_dyn import validate
 from uvms_dyn.errors import InputError
-from uvms_dyn.plant import kernels
+from uvms_dyn.plant.kernels import integrate as kernels
 
 Derivative = Callable[..., np.ndarray]
 

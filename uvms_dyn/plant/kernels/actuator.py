@@ -1,0 +1,87 @@
+"""Hydraulic actuators (ideal gain, lag, valve) and the dead-time FIFO, per joint.
+
+Layouts and conventions: :mod:`uvms_dyn.plant.kernels`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+# actuator columns
+A_MODEL = 0  # 0 ideal, 1 lag, 2 valve
+A_GAIN = 1  # λ [N m/V]
+A_TIME_CONSTANT = 2  # T_s [s]
+A_VOLTAGE_MAX = 3  # U_max [V]
+A_DEADBAND = 4  # U₀ [V]
+A_NO_LOAD_SPEED = 5  # K_v [rad/s]
+A_PRESSURE_GAIN = 6  # B_h [N m s/rad]
+A_TORQUE_MAX = 7  # τ_max [N m]
+A_VISCOUS = 8  # [N m s/rad]
+A_COULOMB = 9  # [N m]
+A_VELOCITY_SCALE = 10  # [rad/s]
+ACTUATOR_WIDTH = 11
+
+
+@njit(cache=True)
+def actuator_into(actuators, state, command, velocity, torque, rate):
+    """Write each joint's torque τ [N m] and state rate ẋ into ``torque`` and ``rate``, (nv,)."""
+    nv = state.shape[0]
+    for j in range(nv):
+        model = actuators[j, A_MODEL]
+        u = command[j]
+        if model == 0.0:
+            torque[j] = actuators[j, A_GAIN] * u
+            rate[j] = 0.0
+            continue
+        if model == 2.0:
+            umax = actuators[j, A_VOLTAGE_MAX]
+            u0 = actuators[j, A_DEADBAND]
+            us = min(max(u, -umax), umax)
+            if abs(us) <= u0:
+                target = 0.0
+            else:
+                target = (us - u0 * np.sign(us)) / (umax - u0)
+        else:
+            target = u
+        time_constant = actuators[j, A_TIME_CONSTANT]
+        if time_constant > 0.0:
+            x = state[j]
+            rate[j] = (target - x) / time_constant
+        else:
+            x = target
+            rate[j] = 0.0
+        if model == 1.0:
+            torque[j] = actuators[j, A_GAIN] * x
+        else:
+            qd = velocity[j]
+            tmax = actuators[j, A_TORQUE_MAX]
+            hydraulic = actuators[j, A_PRESSURE_GAIN] * (actuators[j, A_NO_LOAD_SPEED] * x - qd)
+            torque[j] = (
+                min(max(hydraulic, -tmax), tmax)
+                - actuators[j, A_VISCOUS] * qd
+                - actuators[j, A_COULOMB] * np.tanh(qd / actuators[j, A_VELOCITY_SCALE])
+            )
+
+
+@njit(cache=True)
+def actuator_output(actuators, state, command, velocity):
+    """Actuator torque τ [N m] and state rate ẋ, both shape (nv,), for delayed commands [V]."""
+    nv = state.shape[0]
+    torque = np.empty(nv)
+    rate = np.empty(nv)
+    actuator_into(actuators, state, command, velocity, torque, rate)
+    return torque, rate
+
+
+@njit(cache=True)
+def delay_push(buffer, head, delay_steps, command):
+    """Write ``command`` into ring row ``head``; return row (head − d_j) mod depth per joint j."""
+    depth = buffer.shape[0]
+    nv = command.shape[0]
+    out = np.empty(nv)
+    for j in range(nv):
+        buffer[head, j] = command[j]
+    for j in range(nv):
+        out[j] = buffer[(head - delay_steps[j]) % depth, j]
+    return out

@@ -1,0 +1,256 @@
+"""Per-link hydrodynamic wrenches and their joint-space assembly (added mass, drag, buoyancy).
+
+Layouts and conventions: :mod:`uvms_dyn.plant.kernels`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from uvms_dyn.plant.hydro import (
+    LINK_ADDED,
+    LINK_AXIAL,
+    LINK_AXIS,
+    LINK_BUOYANCY,
+    LINK_BUOYANCY_MOMENT,
+    LINK_CENTROID,
+    LINK_DAMPING,
+)
+from uvms_dyn.plant.kernels.kinematics import chain_kinematics
+from uvms_dyn.plant.kernels.spatial import add_force_cross, cross
+
+
+@njit(cache=True)
+def _link_wrenches(
+    link_ints,
+    link_values,
+    strips,
+    rotation,
+    twist,
+    bias,
+    current,
+    out_twist,
+    out_added,
+    out_drag,
+    out_buoyancy,
+):
+    """Per-link relative twist and hydrodynamic wrenches (LOCAL joint frame), into the outputs.
+
+    ``out_added`` receives w_A = M_A â_r + ν_r ×* (M_A ν_r) (the velocity-dependent
+    reaction; the fluid's wrench on the link is −M_A ν̇ − w_A), ``out_drag`` the drag
+    wrench w_D and ``out_buoyancy`` the buoyancy wrench w_B, both acting on the link.
+    """
+    nl = link_ints.shape[0]
+    nu_r = np.empty(6)
+    acc_r = np.empty(6)
+    momentum = np.empty(6)
+    for i in range(nl):
+        j = link_ints[i, 0]
+        rot = rotation[j]
+        # current in the joint frame, Rᵀ v_c
+        c0 = rot[0, 0] * current[0] + rot[1, 0] * current[1] + rot[2, 0] * current[2]
+        c1 = rot[0, 1] * current[0] + rot[1, 1] * current[1] + rot[2, 1] * current[2]
+        c2 = rot[0, 2] * current[0] + rot[1, 2] * current[1] + rot[2, 2] * current[2]
+        for r in range(6):
+            nu_r[r] = twist[j, r]
+            acc_r[r] = bias[j, r]
+        nu_r[0] -= c0
+        nu_r[1] -= c1
+        nu_r[2] -= c2
+        w0, w1, w2 = cross(twist[j, 3], twist[j, 4], twist[j, 5], c0, c1, c2)
+        acc_r[0] += w0
+        acc_r[1] += w1
+        acc_r[2] += w2
+        for r in range(6):
+            out_twist[i, r] = nu_r[r]
+        # added mass: M_A â_r + ν_r ×* (M_A ν_r)
+        for r in range(6):
+            s_h = 0.0
+            s_a = 0.0
+            for c in range(6):
+                m = link_values[i, LINK_ADDED + 6 * r + c]
+                s_h += m * nu_r[c]
+                s_a += m * acc_r[c]
+            momentum[r] = s_h
+            out_added[i, r] = s_a
+        add_force_cross(nu_r, momentum, out_added[i])
+        # linear damping −D ν_r
+        for r in range(6):
+            s_d = 0.0
+            for c in range(6):
+                s_d += link_values[i, LINK_DAMPING + 6 * r + c] * nu_r[c]
+            out_drag[i, r] = -s_d
+        # axial drag, lumped at the centroid (the axial speed is uniform along the axis)
+        cx, cy, cz = (
+            link_values[i, LINK_CENTROID],
+            link_values[i, LINK_CENTROID + 1],
+            link_values[i, LINK_CENTROID + 2],
+        )
+        ex, ey, ez = (
+            link_values[i, LINK_AXIS],
+            link_values[i, LINK_AXIS + 1],
+            link_values[i, LINK_AXIS + 2],
+        )
+        p0, p1, p2 = cross(nu_r[3], nu_r[4], nu_r[5], cx, cy, cz)
+        vc0, vc1, vc2 = nu_r[0] + p0, nu_r[1] + p1, nu_r[2] + p2
+        axial = vc0 * ex + vc1 * ey + vc2 * ez
+        fa = -link_values[i, LINK_AXIAL] * abs(axial) * axial
+        fx, fy, fz = fa * ex, fa * ey, fa * ez
+        n0, n1, n2 = cross(cx, cy, cz, fx, fy, fz)
+        out_drag[i, 0] += fx
+        out_drag[i, 1] += fy
+        out_drag[i, 2] += fz
+        out_drag[i, 3] += n0
+        out_drag[i, 4] += n1
+        out_drag[i, 5] += n2
+        # cross-flow drag, strip by strip (midpoint rule)
+        first = link_ints[i, 1]
+        for k in range(first, first + link_ints[i, 2]):
+            s = strips[k, 0]
+            px, py, pz = cx + s * ex, cy + s * ey, cz + s * ez
+            q0, q1, q2 = cross(nu_r[3], nu_r[4], nu_r[5], px, py, pz)
+            vp0, vp1, vp2 = nu_r[0] + q0, nu_r[1] + q1, nu_r[2] + q2
+            along = vp0 * ex + vp1 * ey + vp2 * ez
+            vn0, vn1, vn2 = vp0 - along * ex, vp1 - along * ey, vp2 - along * ez
+            speed = np.sqrt(vn0 * vn0 + vn1 * vn1 + vn2 * vn2)
+            gain = -strips[k, 1] * speed
+            fx, fy, fz = gain * vn0, gain * vn1, gain * vn2
+            n0, n1, n2 = cross(px, py, pz, fx, fy, fz)
+            out_drag[i, 0] += fx
+            out_drag[i, 1] += fy
+            out_drag[i, 2] += fz
+            out_drag[i, 3] += n0
+            out_drag[i, 4] += n1
+            out_drag[i, 5] += n2
+        # buoyancy ρgV along world +z, at the centre of buoyancy: z in J is the third row of R
+        z0, z1, z2 = rot[2, 0], rot[2, 1], rot[2, 2]
+        lift = link_values[i, LINK_BUOYANCY]
+        out_buoyancy[i, 0] = lift * z0
+        out_buoyancy[i, 1] = lift * z1
+        out_buoyancy[i, 2] = lift * z2
+        m0, m1, m2 = (
+            link_values[i, LINK_BUOYANCY_MOMENT],
+            link_values[i, LINK_BUOYANCY_MOMENT + 1],
+            link_values[i, LINK_BUOYANCY_MOMENT + 2],
+        )
+        out_buoyancy[i, 3], out_buoyancy[i, 4], out_buoyancy[i, 5] = cross(m0, m1, m2, z0, z1, z2)
+
+
+@njit(cache=True)
+def _generalized(
+    tree,
+    link_ints,
+    link_values,
+    jacobian,
+    w_added,
+    w_drag,
+    w_buoyancy,
+    added_mass,
+    b_added,
+    b_drag,
+    b_buoyancy,
+):
+    """Joint-space assembly: M_A += Σ JᵀM_AJ, b_A += Σ Jᵀw_A, b_D −= Σ Jᵀw_D, b_B −= Σ Jᵀw_B.
+
+    Only the columns of the joint's ancestors (its support) are non-zero in its Jacobian.
+    """
+    nl = link_ints.shape[0]
+    nv = added_mass.shape[0]
+    mj = np.empty((6, nv))
+    support = np.empty(nv, dtype=np.int64)
+    for i in range(nl):
+        joint = link_ints[i, 0]
+        jac = jacobian[joint]
+        count = 0
+        while joint >= 0:
+            support[count] = tree[joint, 1]
+            count += 1
+            joint = tree[joint, 0]
+        for r in range(6):
+            for ic in range(count):
+                c = support[ic]
+                s = 0.0
+                for k in range(6):
+                    s += link_values[i, LINK_ADDED + 6 * r + k] * jac[k, c]
+                mj[r, c] = s
+        for ia in range(count):
+            a = support[ia]
+            sa = 0.0
+            sd = 0.0
+            sb = 0.0
+            for k in range(6):
+                jka = jac[k, a]
+                sa += jka * w_added[i, k]
+                sd += jka * w_drag[i, k]
+                sb += jka * w_buoyancy[i, k]
+            b_added[a] += sa
+            b_drag[a] -= sd
+            b_buoyancy[a] -= sb
+            for ic in range(ia, count):
+                c = support[ic]
+                s = 0.0
+                for k in range(6):
+                    s += jac[k, a] * mj[k, c]
+                added_mass[a, c] += s
+                if c != a:
+                    added_mass[c, a] += s
+
+
+@njit(cache=True)
+def hydro_terms(chain, tree, link_ints, link_values, strips, q, v, current):
+    """Joint-space hydrodynamic terms and the per-link wrenches behind them.
+
+    Args:
+        chain: Joint placements and axes, shape (n, 16).
+        tree: Parent and velocity index per joint, shape (n, 2).
+        link_ints: Joint, first strip and strip count per link, shape (nl, 3).
+        link_values: Link parameters in the joint frames, shape (nl, LINK_WIDTH).
+        strips: Strip offsets and cross-flow coefficients, shape (ns, 2).
+        q: Joint positions, shape (nv,).
+        v: Joint velocities, shape (nv,).
+        current: World current velocity [m/s], shape (3,).
+
+    Returns:
+        added_mass (nv, nv) Σ JᵀM_AJ; b_added, b_drag, b_buoyancy (nv,) generalized
+        forces in M q̈ + b = τ [N m | N]; per link (nl, 6): relative twist ν_r,
+        w_A, w_D, w_B (LOCAL joint frame).
+    """
+    nv = q.shape[0]
+    nl = link_ints.shape[0]
+    rotation, _, twist, bias, jacobian = chain_kinematics(chain, tree, q, v, nv)
+    nu_r = np.empty((nl, 6))
+    w_added = np.empty((nl, 6))
+    w_drag = np.empty((nl, 6))
+    w_buoyancy = np.empty((nl, 6))
+    _link_wrenches(
+        link_ints,
+        link_values,
+        strips,
+        rotation,
+        twist,
+        bias,
+        current,
+        nu_r,
+        w_added,
+        w_drag,
+        w_buoyancy,
+    )
+    added_mass = np.zeros((nv, nv))
+    b_added = np.zeros(nv)
+    b_drag = np.zeros(nv)
+    b_buoyancy = np.zeros(nv)
+    _generalized(
+        tree,
+        link_ints,
+        link_values,
+        jacobian,
+        w_added,
+        w_drag,
+        w_buoyancy,
+        added_mass,
+        b_added,
+        b_drag,
+        b_buoyancy,
+    )
+    return added_mass, b_added, b_drag, b_buoyancy, nu_r, w_added, w_drag, w_buoyancy
