@@ -26,7 +26,7 @@ from uvms_dyn.errors import (
 #: Public name → module that defines it.
 _LAZY = {
     "ArmModel": "uvms_dyn.plant.arm",
-    "load_arm": "uvms_dyn.plant.arm",
+    "load_arm": "uvms_dyn.plant.urdf",
 }
 
 __all__ = [

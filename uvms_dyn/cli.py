@@ -18,7 +18,8 @@ from pathlib import Path
 from typing import Any
 
 from uvms_dyn.errors import UvmsError
-from uvms_dyn.plant.arm import ArmModel, load_arm
+from uvms_dyn.plant.arm import ArmModel
+from uvms_dyn.plant.urdf import load_arm
 
 
 def model_summary(arm: ArmModel) -> dict[str, Any]:
@@ -31,7 +32,7 @@ def model_summary(arm: ArmModel) -> dict[str, Any]:
         weight in water (m − ρV)g [N], added-mass diagonal in the hydro frame.
         Joints: limits in paper degrees, angle map and actuator parameters.
     """
-    env = arm.environment
+    env = arm.water
     links = []
     for link in arm.links:
         buoyancy = env.density * env.gravity * link.volume
@@ -80,7 +81,7 @@ def model_summary(arm: ArmModel) -> dict[str, Any]:
         "environment": {
             "density_kg_m3": env.density,
             "gravity_m_s2": env.gravity,
-            "current_m_s": [float(x) for x in env.current],
+            "current_m_s": [float(x) for x in env.current.velocity(0.0)],
         },
         "links": links,
         "joints": joints,

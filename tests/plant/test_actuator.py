@@ -9,7 +9,7 @@ import pytest
 
 from tests.support.reference_plant import arm_by_name, random_state
 from uvms_dyn.errors import InputError
-from uvms_dyn.plant.actuator import ActuatorBank
+from uvms_dyn.plant.actuator import ACTUATOR_MODELS, ActuatorBank, ActuatorParams
 from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
 from uvms_dyn.plant.integrate import rk4_step
 
@@ -217,6 +217,36 @@ def test_delay_line_state_is_explicit_and_copyable():
 def test_bad_actuator_configuration_is_named(kwargs, message):
     with pytest.raises(InputError, match=message):
         ActuatorBank(arm_by_name("uvms_arm"), STEP, **kwargs)
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"model": "servo"}, r"^actuator model 'servo'; valid: \['valve', 'lag', 'ideal'\]"),
+        ({"voltage_max": 0.0}, r"^actuator voltage_max=0\.0, expected > 0"),
+        ({"deadband": -1.0}, r"^actuator deadband=-1\.0, expected >= 0"),
+        ({"deadband": 40.0}, r"^actuator deadband=40\.0 V must be below voltage_max=40\.0 V"),
+        ({"spool_time_constant": math.inf}, r"^actuator spool_time_constant=inf, expected a"),
+        ({"no_load_speed": 0.0}, r"^actuator no_load_speed=0\.0, expected > 0"),
+        ({"pressure_gain": -5.0}, r"^actuator pressure_gain=-5\.0, expected >= 0"),
+        ({"viscous": True}, r"^actuator viscous=True, expected a finite number"),
+        ({"coulomb": "1"}, r"^actuator coulomb='1', expected a finite number"),
+        ({"velocity_scale": 0.0}, r"^actuator velocity_scale=0\.0, expected > 0"),
+    ],
+    ids=lambda value: "-".join(value) if isinstance(value, dict) else None,
+)
+def test_actuator_parameters_check_themselves(changes, message):
+    with pytest.raises(InputError, match=message):
+        ActuatorParams(**changes)
+
+
+def test_default_actuator_parameters_and_gain():
+    params = ActuatorParams()
+    assert params.model == ACTUATOR_MODELS[0] == "valve"
+    assert params.names()[0] == "model" and len(params.names()) == 11
+    np.testing.assert_allclose(params.gain, 100.0 * 0.25 / (40.0 - 3.0), rtol=1e-15)
+    for model in ACTUATOR_MODELS:
+        assert ActuatorParams(model=model, deadband=0.0).model == model
 
 
 def test_bad_actuator_inputs_are_named():

@@ -22,14 +22,13 @@ from uvms_dyn.errors import InputError, ModelError
 from uvms_dyn.plant.dynamics import Plant, chain_layout
 from uvms_dyn.plant.integrate import rk4_solve
 from uvms_dyn.plant.kernels.kinematics import chain_kinematics
-from uvms_dyn.plant.water import Water
 
 CURRENT = np.array([0.25, -0.15, 0.1])
 
 
 def plant_with_current(name: str) -> Plant:
     arm = arm_by_name(name)
-    return Plant(arm, Water.from_arm(arm, current=CURRENT))
+    return Plant(arm, arm.water.replace(current=CURRENT))
 
 
 def scale_of(*arrays: np.ndarray) -> float:
@@ -42,11 +41,10 @@ def test_kernel_kinematics_match_pinocchio(name):
     plant = Plant(arm)
     rng = np.random.default_rng(1)
     model, data = plant.model, plant.data
+    chain, tree = chain_layout(model)
     for _ in range(5):
         q, v = random_state(arm, rng)
-        rotation, position, twist, bias, jacobian = chain_kinematics(
-            plant._chain, plant._tree, q, v, arm.nv
-        )
+        rotation, position, twist, bias, jacobian = chain_kinematics(chain, tree, q, v, arm.nv)
         pin.forwardKinematics(model, data, q, v, np.zeros(arm.nv))
         pin.computeJointJacobians(model, data, q)
         for j in range(1, model.njoints):
@@ -175,7 +173,7 @@ def test_added_mass_bias_is_christoffel_term_and_skew_along_velocity(name):
 def _neutral_arm(name: str):
     """Each joint body carries one link with ρV = m and the CoB at the CoM."""
     arm = arm_by_name(name)
-    density = arm.environment.density
+    density = arm.water.density
     template = arm.links[0]
     links = []
     for joint_id in range(1, arm.model.njoints):
@@ -248,7 +246,7 @@ def _free_motion(plant: Plant, y0: np.ndarray, seconds: float, step: float) -> n
 def test_kinetic_energy_conserved_without_dissipation(name):
     """T4: no gravity, buoyancy, drag, current or torque ⇒ ½q̇ᵀMq̇ constant (RK4, 1 ms, 2 s)."""
     arm = without_drag(arm_by_name(name))
-    plant = Plant(arm, Water.from_arm(arm, gravity=0.0, current=np.zeros(3)))
+    plant = Plant(arm, arm.water.replace(gravity=0.0, current=np.zeros(3)))
     rng = np.random.default_rng(8)
     q, v = random_state(arm, rng, speed=0.5)
     states = _free_motion(plant, np.concatenate([q, v]), 2.0, 1e-3)
@@ -261,7 +259,7 @@ def test_kinetic_energy_conserved_without_dissipation(name):
 @pytest.mark.parametrize("name", ARM_NAMES)
 def test_energy_decreases_monotonically_with_drag_only(name):
     arm = arm_by_name(name)
-    plant = Plant(arm, Water.from_arm(arm, gravity=0.0, current=np.zeros(3)))
+    plant = Plant(arm, arm.water.replace(gravity=0.0, current=np.zeros(3)))
     rng = np.random.default_rng(9)
     q, v = random_state(arm, rng, speed=0.5)
     states = _free_motion(plant, np.concatenate([q, v]), 1.0, 1e-3)
@@ -287,7 +285,7 @@ def test_added_mass_placement_is_frame_invariant(name):
                 added_mass=action.T @ np.asarray(link.added_mass) @ action,
             )
         )
-    water = Water.from_arm(arm, current=CURRENT)
+    water = arm.water.replace(current=CURRENT)
     original = Plant(arm, water)
     transformed = Plant(dataclasses.replace(arm, links=tuple(moved)), water)
     for _ in range(5):
@@ -303,7 +301,7 @@ def test_added_mass_placement_is_frame_invariant(name):
 
 def test_density_override_scales_added_mass_drag_and_buoyancy():
     arm = arm_by_name("uvms_arm")
-    fresh, sea = Plant(arm), Plant(arm, Water.from_arm(arm, density=1025.0))
+    fresh, sea = Plant(arm), Plant(arm, arm.water.replace(density=1025.0))
     q, v = random_state(arm, np.random.default_rng(11))
     a, b = fresh.terms(q, v), sea.terms(q, v)
     for field in ("mass_added", "added_mass", "drag", "buoyancy"):

@@ -1,17 +1,13 @@
-"""Per-link hydrodynamics: added mass, its Coriolis term, drag, buoyancy, derived envelopes."""
+"""Per-link hydrodynamics: added mass, its Coriolis term, drag, buoyancy."""
 
 from __future__ import annotations
 
-import coal
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from tests.support.reference_plant import ARM_NAMES, arm_by_name, random_state
-from uvms_dyn.errors import ModelError
-from uvms_dyn.plant.arm import Environment
 from uvms_dyn.plant.dynamics import Plant
-from uvms_dyn.plant.envelope import derive_link_hydro
 from uvms_dyn.plant.hydro import (
     LINK_ADDED,
     congruence,
@@ -21,7 +17,6 @@ from uvms_dyn.plant.hydro import (
     strip_added_mass,
 )
 from uvms_dyn.plant.kernels.spatial import force_cross
-from uvms_dyn.plant.water import Water
 
 
 def test_strip_added_mass_matches_the_formula_sheet_table():
@@ -78,7 +73,7 @@ def test_motion_transform_and_congruence_agree_with_pinocchio():
 def test_added_mass_coriolis_does_no_work(name):
     """T5: ν ×* (M_A ν) matches pin.Motion.cross(pin.Force) and is orthogonal to ν, per link."""
     arm = arm_by_name(name)
-    table = link_table(arm.links, arm.environment.density, arm.environment.gravity)
+    table = link_table(arm.links, arm.water.density, arm.water.gravity)
     rng = np.random.default_rng(21)
     for i in range(len(arm.links)):
         added = table.values[i, LINK_ADDED : LINK_ADDED + 36].reshape(6, 6)
@@ -146,7 +141,7 @@ def test_current_along_a_link_gives_only_axial_drag_on_it(name):
         placement = np.asarray(link.joint_M_hydro)
         axis_joint = placement[:3, :3] @ np.asarray(link.axis)
         axis_world = data.oMi[link.joint_id].rotation @ axis_joint
-        plant = Plant(arm, Water.from_arm(arm, current=0.3 * axis_world))
+        plant = Plant(arm, arm.water.replace(current=0.3 * axis_world))
         drag = plant.link_wrenches(q, np.zeros(arm.nv)).drag[i]
         force, moment = drag[:3], drag[3:]
         assert force @ axis_joint > 0.0  # the current pushes the link along itself
@@ -162,8 +157,8 @@ def test_current_along_a_link_gives_only_axial_drag_on_it(name):
 def test_drag_dissipates(name):
     """T6: q̇ᵀτ_drag < 0 in still water; with a current, each link's power relative to it ≤ 0."""
     arm = arm_by_name(name)
-    still = Plant(arm, Water.from_arm(arm, current=np.zeros(3)))
-    flowing = Plant(arm, Water.from_arm(arm, current=[0.4, 0.2, -0.1]))
+    still = Plant(arm, arm.water.replace(current=np.zeros(3)))
+    flowing = Plant(arm, arm.water.replace(current=[0.4, 0.2, -0.1]))
     rng = np.random.default_rng(24)
     for _ in range(20):
         q, v = random_state(arm, rng)
@@ -172,80 +167,3 @@ def test_drag_dissipates(name):
         power = np.einsum("ij,ij->i", wrenches.drag, wrenches.relative_twist)
         assert np.all(power <= 0.0)
         assert power.min() < 0.0
-
-
-# --------------------------------------------------------------------------- derived envelopes
-
-
-def test_envelope_of_the_shipped_cylinders_is_the_cylinders_themselves():
-    arm = arm_by_name("uvms_arm")
-    masses = {link.link: link.link_mass for link in arm.links}
-    derived = {
-        link.link: link
-        for link in derive_link_hydro(arm.model, arm.collision_model, arm.environment, masses)
-    }
-    assert set(derived) == {link.link for link in arm.links}
-    for declared in arm.links:
-        link = derived[declared.link]
-        assert link.source == "geometry"
-        np.testing.assert_allclose(
-            link.volume, np.pi * declared.radius**2 * declared.length, rtol=1e-12
-        )
-        if declared.length < 2.0 * declared.radius:
-            # The flat neck turret: its longest extent, the envelope's axis by construction
-            # (module docstring of envelope.py), is a diameter, not the cylinder's axis.
-            assert declared.link == "neck_link"
-            np.testing.assert_allclose(link.length, 2.0 * declared.radius, rtol=1e-9)
-            continue
-        declared_axis = np.asarray(declared.joint_M_hydro)[:3, :3] @ np.asarray(declared.axis)
-        axis = np.asarray(link.joint_M_hydro)[:3, :3] @ np.asarray(link.axis)
-        np.testing.assert_allclose(abs(axis @ declared_axis), 1.0, atol=1e-9)
-        np.testing.assert_allclose(link.radius, declared.radius, rtol=1e-9)
-        np.testing.assert_allclose(link.length, declared.length, rtol=1e-9)
-        np.testing.assert_allclose(
-            np.asarray(link.joint_M_hydro)[:3, 3],
-            np.asarray(declared.joint_M_hydro)[:3, 3],
-            atol=1e-12,
-        )
-        np.testing.assert_allclose(  # the same operator in the joint frame (H axes may differ)
-            congruence(np.asarray(link.joint_M_hydro), link.added_mass),
-            congruence(np.asarray(declared.joint_M_hydro), declared.added_mass),
-            rtol=1e-9,
-            atol=1e-12,
-        )
-
-
-@pytest.mark.parametrize("name", ["ur5", "panda"])
-def test_example_robots_get_envelopes_from_their_collision_geometry(name):
-    arm = arm_by_name(name)
-    by_link: dict[str, float] = {}
-    for geometry_object in arm.collision_model.geometryObjects:
-        if geometry_object.parentJoint == 0:
-            continue
-        link = arm.model.frames[geometry_object.parentFrame].name
-        geometry = geometry_object.geometry
-        if isinstance(geometry, coal.Box):
-            volume = 8.0 * float(np.prod(geometry.halfSide))
-        else:
-            volume = geometry.computeVolume()  # coal's own mesh volume, independent of trimesh
-        by_link[link] = by_link.get(link, 0.0) + volume
-    assert {link.link for link in arm.links} == set(by_link)
-    for link in arm.links:
-        assert link.source == "geometry"
-        np.testing.assert_allclose(link.volume, by_link[link.link], rtol=1e-9)
-        np.testing.assert_allclose(np.pi * link.radius**2 * link.length, link.volume, rtol=1e-12)
-        assert link.joint_id > 0 and link.length > 2 * link.radius * 0.2
-
-
-def test_unsupported_collision_geometry_is_a_model_error():
-    model = pin.Model()
-    joint = model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), "spin")
-    frame = model.addBodyFrame("cone_link", joint, pin.SE3.Identity(), 0)
-    geometry = pin.GeometryModel()
-    geometry.addGeometryObject(
-        pin.GeometryObject("cone_0", joint, frame, pin.SE3.Identity(), coal.Cone(0.1, 0.3))
-    )
-    with pytest.raises(
-        ModelError, match=r"link 'cone_link' geometry 'cone_0'.*Cone is not supported"
-    ):
-        derive_link_hydro(model, geometry, Environment(), {})

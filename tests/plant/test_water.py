@@ -161,19 +161,47 @@ def test_bad_current_parameters_are_named(name, params, message):
         make_current(name, params)
 
 
-def test_water_from_arm_with_overrides():
+def test_arm_water_with_replacements():
     arm = arm_by_name("uvms_arm")
-    water = Water.from_arm(arm)
-    assert (water.density, water.gravity) == (arm.environment.density, arm.environment.gravity)
-    np.testing.assert_array_equal(water.current.velocity(0.0), arm.environment.current)
-    sea = Water.from_arm(arm, density=1025.0, gravity=9.8, current=[0.3, 0, 0])
+    water = arm.water.replace()
+    assert (water.density, water.gravity, water.kinematic_viscosity) == (
+        arm.water.density,
+        arm.water.gravity,
+        arm.water.kinematic_viscosity,
+    )
+    assert water.current is arm.water.current
+    np.testing.assert_array_equal(water.current.velocity(0.0), [0.0, 0.0, 0.0])
+    sea = arm.water.replace(density=1025.0, gravity=9.8, current=[0.3, 0, 0])
     assert (sea.density, sea.gravity) == (1025.0, 9.8)
+    assert sea.kinematic_viscosity == arm.water.kinematic_viscosity
     np.testing.assert_array_equal(sea.current.velocity(5.0), [0.3, 0, 0])
     wave = SinusoidalCurrent(amplitude=[0.1, 0, 0])
-    assert Water.from_arm(arm, current=wave).current is wave
+    assert arm.water.replace(current=wave).current is wave
     with pytest.raises(
         InputError, match=r"water density: expected a finite number >= 0, got -1\.0"
     ):
-        Water.from_arm(arm, density=-1.0)
+        arm.water.replace(density=-1.0)
     with pytest.raises(InputError, match="current velocity: entry 1 is nan"):
-        Water.from_arm(arm, current=[0.0, np.nan, 0.0])
+        arm.water.replace(current=[0.0, np.nan, 0.0])
+
+
+def test_default_water_is_fresh_water_at_rest():
+    water = Water()
+    assert (water.density, water.gravity, water.kinematic_viscosity) == (1000.0, 9.81, 1.0e-6)
+    np.testing.assert_array_equal(water.current.velocity(7.0), [0.0, 0.0, 0.0])
+    assert isinstance(Water(1025, 0, ConstantCurrent()).density, float)
+
+
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        ({"gravity": math.nan}, r"^water gravity: expected a finite number >= 0, got nan"),
+        ({"kinematic_viscosity": -1e-6}, r"^water kinematic_viscosity: expected .* got -1e-06"),
+        ({"density": True}, r"^water density: expected a finite number >= 0, got True"),
+        ({"current": [0.1, 0.0, 0.0]}, r"^water current: expected a current model with velocity"),
+    ],
+    ids=["gravity", "viscosity", "bool_density", "bare_vector"],
+)
+def test_bad_water_is_named(arguments, message):
+    with pytest.raises(InputError, match=message):
+        Water(**arguments)

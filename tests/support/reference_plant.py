@@ -1,7 +1,7 @@
 """Plain reference implementation of the underwater plant, for tests only.
 
-The spec's method (shared/specs/hydrodynamics.md §2), written independently of
-the compiled kernel: Pinocchio kinematics (``forwardKinematics``, ``oMi``,
+The model of :mod:`uvms_dyn.plant.dynamics`, written independently of the
+compiled kernel: Pinocchio kinematics (``forwardKinematics``, ``oMi``,
 LOCAL joint Jacobians), each link's wrench computed in its own hydro frame H
 with ``pin.Motion``/``pin.Force`` algebra and the link's H-frame parameters
 (no congruence to J), moved to the joint frame with ``jMh.act`` and passed to
@@ -20,7 +20,8 @@ import pinocchio as pin
 
 from uvms_dyn import load_arm
 from uvms_dyn.assets import example_robot_urdf
-from uvms_dyn.plant.arm import ArmModel, LinkHydro
+from uvms_dyn.plant.arm import ArmModel
+from uvms_dyn.plant.hydro import LinkHydro
 
 
 class ReferenceParts(NamedTuple):

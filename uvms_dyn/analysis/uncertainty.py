@@ -245,11 +245,11 @@ def decompose(record: Any, plant: Any | None = None) -> Decomposition:
         )
     columns = np.array([arm.joint_names.index(name) for name in arrays["controlled_joints"]])
     held = np.array([j for j in range(arm.nv) if j not in set(columns.tolist())], dtype=int)
-    signs = np.array([joint.angle_map.sign for joint in arm.joints])[columns]
+    signs = arm.angle_map(columns).sign
     gains = plant.actuators.gains[columns]
     substeps = round(scenario.control_period / scenario.plant_step)
 
-    rows = _dynamics_rows(plant.plant, arrays, columns, held, signs)
+    rows = _dynamics_rows(plant.plant, arrays, columns, held)
     to_volts = signs / gains  # joint-space row [N m] → paper direction [V]
     terms = {name: to_volts * values for name, values in rows.items()}
     terms["inertia_rigid"] = terms["inertia_rigid"] - arrays["eta_ddot"]
@@ -269,7 +269,6 @@ def _dynamics_rows(
     arrays: Mapping[str, Any],
     columns: np.ndarray,
     held: np.ndarray,
-    signs: np.ndarray,
 ) -> dict[str, np.ndarray]:
     """Joint-space controlled rows [N m] of every plant term at each sample, shape (N, n)."""
     t, q, v = arrays["t"], arrays["q"], arrays["q_dot"]
@@ -282,7 +281,7 @@ def _dynamics_rows(
         else Plant(plant.arm, dataclasses.replace(plant.water, current=ConstantCurrent()))
     )
     rows = {term.name: np.empty((count, n)) for term in TERMS if term.group != "actuator"}
-    qdd_c = np.radians(signs * arrays["eta_ddot"])
+    qdd_c = plant.arm.angle_map(columns).rate_to_joint(arrays["eta_ddot"])
     qdd_h = arrays["q_ddot"][:, held]
     cc, ch = np.ix_(columns, columns), np.ix_(columns, held)
     for k in range(count):

@@ -36,7 +36,9 @@ from uvms_dyn.errors import (
     ScenarioError,
     did_you_mean,
 )
-from uvms_dyn.plant.arm import ACTUATOR_MODELS, ArmModel, load_arm
+from uvms_dyn.plant.actuator import ACTUATOR_MODELS
+from uvms_dyn.plant.arm import ArmModel
+from uvms_dyn.plant.urdf import load_arm
 from uvms_dyn.plant.water import CURRENT_MODELS, make_current
 
 KINDS = ("step", "sine")
@@ -139,7 +141,7 @@ class Scenario:
         plant_step: Fixed RK4 step of the plant [s].
         control_period: Controller sample period T_s [s] (a multiple of plant_step).
         seed: Seed of every random stream (sensor noise, current).
-        actuator_model: One of ``model.ACTUATOR_MODELS``.
+        actuator_model: One of ``uvms_dyn.plant.actuator.ACTUATOR_MODELS``.
         actuator_overrides: Actuator parameter → value for every joint (e.g. dead_time [s]).
         density: Water density [kg/m³], or None for the URDF's.
         gravity: Gravitational acceleration [m/s²], or None for the URDF's.
@@ -552,7 +554,7 @@ def scenario_from_mapping(
     current_params = {k: v for k, v in current.data.items() if k != "model"}
     current.known.extend(current_params)
     if current_model == "constant" and "velocity" not in current_params:
-        current_params["velocity"] = [float(x) for x in arm.environment.current]
+        current_params["velocity"] = [float(x) for x in arm.water.current.velocity(0.0)]
     if current_model == "gauss_markov" and "seed" not in current_params:
         current_params["seed"] = seed
     try:

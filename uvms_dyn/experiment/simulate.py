@@ -56,7 +56,7 @@ from uvms_dyn.metrics import run_metrics
 from uvms_dyn.plant.actuator import ActuatorBank
 from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
 from uvms_dyn.plant.integrate import rk4_step
-from uvms_dyn.plant.water import Water, make_current
+from uvms_dyn.plant.water import make_current
 
 Observer = Callable[[float, np.ndarray, np.ndarray], None]
 """``observer(t [s], q (nv,) [rad], q_des (nv,) [rad])``, called at every controller sample."""
@@ -78,7 +78,9 @@ def build_plant(scenario: Scenario) -> ActuatedPlant:
     params = dict(scenario.current_params)
     try:
         current = make_current(scenario.current_model, params)
-        water = Water.from_arm(arm, scenario.density, scenario.gravity, current)
+        water = arm.water.replace(
+            density=scenario.density, gravity=scenario.gravity, current=current
+        )
         overrides = {joint: dict(scenario.actuator_overrides) for joint in arm.joint_names}
         bank = ActuatorBank(arm, scenario.plant_step, scenario.actuator_model, overrides)
     except InputError as exc:
@@ -147,8 +149,8 @@ class PaperUnitsPlant:
         arm = scenario.arm
         self._plant = plant.plant
         self._columns = np.array([arm.joint_index(name) for name in scenario.controlled])
-        self._signs = np.array([arm.joints[j].angle_map.sign for j in self._columns])
-        self._offsets = np.array([arm.joints[j].angle_map.offset for j in self._columns])
+        self._map = arm.angle_map(self._columns)
+        self._signs = self._map.sign
         held = {arm.joint_index(name): angle for name, angle in scenario.hold_angles.items()}
         self._q = np.zeros(arm.nv)
         for index, angle in held.items():
@@ -163,10 +165,10 @@ class PaperUnitsPlant:
         ]
 
     def _state(self, eta: np.ndarray, eta_dot: np.ndarray | None) -> None:
-        self._q[self._columns] = np.radians(self._signs * (np.asarray(eta) - self._offsets))
+        self._q[self._columns] = self._map.to_joint(eta)
         self._v[:] = 0.0
         if eta_dot is not None:
-            self._v[self._columns] = np.radians(self._signs * np.asarray(eta_dot))
+            self._v[self._columns] = self._map.rate_to_joint(eta_dot)
 
     def mass_matrix(self, eta: np.ndarray) -> np.ndarray:
         """M(η) [N m per deg/s²], shape (n, n), for η [deg] shape (n,)."""
@@ -314,7 +316,7 @@ def simulate(
     samples = round(scenario.duration / period) + 1
     columns = np.array([arm.joint_index(name) for name in scenario.controlled])
     held = np.array([arm.joint_index(name) for name in scenario.hold_angles], dtype=int)
-    signs = np.array([joint.angle_map.sign for joint in arm.joints])
+    signs = arm.angle_map().sign
     u_max = np.array([p.voltage_max for p in plant.actuators.params])
     limits = np.array([[joint.lower, joint.upper] for joint in arm.joints])
     margin = math.radians(scenario.divergence_margin)

@@ -1,7 +1,7 @@
-"""Hydraulic joint actuators: command voltage U [V] → joint torque τ [N m] (spec §4).
+"""Hydraulic joint actuators: command voltage U [V] → joint torque τ [N m].
 
-One model per joint (:data:`uvms_dyn.plant.arm.ACTUATOR_MODELS`), parameters from
-the arm's :class:`~uvms_dyn.plant.arm.ActuatorParams`, overridable:
+One model per joint (:data:`ACTUATOR_MODELS`), parameters from the arm's
+:class:`ActuatorParams` (one per joint, ``JointInfo.actuator``), overridable:
 
 * ``ideal``: τ = λ U, λ = B_h K_v/(U_max − U₀) (the paper's eq. 3b); no dead
   time, no state.
@@ -18,7 +18,7 @@ State, explicit so that the simulator owns it:
 
 * the continuous state x (one number per joint: the spool position x_v [−] for
   ``valve``, the lagged voltage [V] for ``lag``, unused 0 for ``ideal``) is
-  part of the ODE state and integrated with the plant (:meth:`ActuatorBank.rate`);
+  part of the ODE state and integrated with the plant (:meth:`ActuatorBank.output`);
 * the dead time is a FIFO of past commands (:class:`DelayLine`), advanced once
   per plant step Δt; joint j's dead time is realised as round(T_d/Δt) steps
   (:attr:`ActuatorBank.delay_steps`), and the delayed command is held over the
@@ -29,48 +29,114 @@ from __future__ import annotations
 
 import dataclasses
 import logging
-from collections.abc import Mapping
-from typing import Any
+from collections.abc import Mapping, Sequence
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from uvms_dyn import validate
 from uvms_dyn.errors import InputError
-from uvms_dyn.plant.arm import ACTUATOR_MODELS, ActuatorParams, ArmModel
 from uvms_dyn.plant.kernels import actuator as kernels
 
 logger = logging.getLogger(__name__)
 
+#: Actuator model names, in the order the messages list them.
+ACTUATOR_MODELS = ("valve", "lag", "ideal")
 _MODEL_CODES = {"ideal": 0.0, "lag": 1.0, "valve": 2.0}
-_FIELDS = [f.name for f in dataclasses.fields(ActuatorParams)]
+#: Fields that must be > 0 (every other number must be >= 0).
+_POSITIVE = ("voltage_max", "no_load_speed", "pressure_gain", "torque_max", "velocity_scale")
 
 
-def _checked(params: ActuatorParams, joint: str) -> ActuatorParams:
-    """Return ``params`` after checking every field; InputError names the joint and field."""
-    if params.model not in ACTUATOR_MODELS:
-        raise InputError(
-            f"joint {joint!r}: actuator model {params.model!r}; valid: {list(ACTUATOR_MODELS)}"
-        )
-    for name in _FIELDS[1:]:
-        value = getattr(params, name)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+@dataclasses.dataclass(frozen=True)
+class ActuatorParams:
+    """Hydraulic joint actuator parameters, checked on construction.
+
+    Attributes:
+        model: Default actuator model, one of :data:`ACTUATOR_MODELS`.
+        voltage_max: Command saturation U_max [V], > 0.
+        deadband: Valve deadband U₀ [V], in [0, U_max).
+        dead_time: Transport delay T_d [s].
+        spool_time_constant: Spool lag T_s [s].
+        no_load_speed: K_v, joint speed at full spool and no load [rad/s], > 0.
+        pressure_gain: B_h, torque per unit speed error [N m s/rad], > 0.
+        torque_max: Torque clip τ_max [N m], > 0.
+        viscous: Viscous joint friction [N m s/rad].
+        coulomb: Coulomb joint friction [N m].
+        velocity_scale: Speed over which Coulomb friction is smoothed by tanh [rad/s], > 0.
+
+    Raises:
+        InputError: an unknown model, a number that is not finite or is negative
+            (or zero where it must be > 0), or a deadband not below U_max; the
+            message names the field and the value.
+    """
+
+    model: str = "valve"
+    voltage_max: float = 40.0
+    deadband: float = 3.0
+    dead_time: float = 0.05
+    spool_time_constant: float = 0.03
+    no_load_speed: float = 0.25
+    pressure_gain: float = 100.0
+    torque_max: float = 25.0
+    viscous: float = 0.0
+    coulomb: float = 0.0
+    velocity_scale: float = 0.01
+
+    def __post_init__(self) -> None:
+        if self.model not in ACTUATOR_MODELS:
+            raise InputError(f"actuator model {self.model!r}; valid: {list(ACTUATOR_MODELS)}")
+        for name in self.names()[1:]:
+            value = getattr(self, name)
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not np.isfinite(value)
+            ):
+                raise InputError(f"actuator {name}={value!r}, expected a finite number")
+            if value < 0.0:
+                raise InputError(f"actuator {name}={value!r}, expected >= 0")
+        for name in _POSITIVE:
+            if getattr(self, name) <= 0.0:
+                raise InputError(f"actuator {name}={getattr(self, name)!r}, expected > 0")
+        if self.deadband >= self.voltage_max:
             raise InputError(
-                f"joint {joint!r}: actuator {name}={value!r}, expected a finite number"
+                f"actuator deadband={self.deadband!r} V must be below "
+                f"voltage_max={self.voltage_max!r} V"
             )
-        if value < 0.0:
-            raise InputError(f"joint {joint!r}: actuator {name}={value!r}, expected >= 0")
-    for name in ("voltage_max", "no_load_speed", "pressure_gain", "torque_max", "velocity_scale"):
-        if getattr(params, name) <= 0.0:
-            raise InputError(
-                f"joint {joint!r}: actuator {name}={getattr(params, name)!r}, expected > 0"
-            )
-    if params.deadband >= params.voltage_max:
-        raise InputError(
-            f"joint {joint!r}: actuator deadband={params.deadband!r} V must be below "
-            f"voltage_max={params.voltage_max!r} V"
-        )
-    return params
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        """The field names, in declaration order."""
+        return tuple(spec.name for spec in dataclasses.fields(cls))
+
+    @property
+    def gain(self) -> float:
+        """Small-speed voltage-to-torque gain λ = B_h K_v/(U_max − U₀) [N m/V] (eq. 3b)."""
+        return self.pressure_gain * self.no_load_speed / (self.voltage_max - self.deadband)
+
+
+class ActuatedJoint(Protocol):
+    """What the bank reads of a joint (a :class:`~uvms_dyn.plant.arm.JointInfo` is one)."""
+
+    @property
+    def name(self) -> str:
+        """Joint name."""
+        ...
+
+    @property
+    def actuator(self) -> ActuatorParams:
+        """The joint's default actuator parameters."""
+        ...
+
+
+class ActuatedArm(Protocol):
+    """What the bank reads of an arm (an :class:`~uvms_dyn.plant.arm.ArmModel` is one)."""
+
+    @property
+    def joints(self) -> Sequence[ActuatedJoint]:
+        """The joints in velocity order."""
+        ...
 
 
 class DelayLine:
@@ -116,7 +182,8 @@ class ActuatorBank:
     """The actuators of all joints, in velocity order.
 
     Args:
-        arm: The arm; each joint's ``actuator`` parameters are the defaults.
+        arm: The arm (an :class:`~uvms_dyn.plant.arm.ArmModel`); each joint's
+            ``actuator`` parameters are the defaults.
         step: Plant step Δt [s], the period of :meth:`DelayLine.push`.
         model: If given, one of ``ACTUATOR_MODELS`` used for every joint.
         overrides: Per joint name, a mapping of :class:`ActuatorParams` field
@@ -134,24 +201,24 @@ class ActuatorBank:
 
     def __init__(
         self,
-        arm: ArmModel,
+        arm: ActuatedArm,
         step: float,
         model: str | None = None,
         overrides: Mapping[str, Mapping[str, Any]] | None = None,
     ):
         self.step = validate.positive("step", step)
-        self.nv = arm.nv
-        self.joint_names = arm.joint_names
+        self.joint_names = tuple(joint.name for joint in arm.joints)
+        self.nv = len(self.joint_names)
         if model is not None and model not in ACTUATOR_MODELS:
             raise InputError(
                 f"actuator model {model!r} does not exist; valid models: {list(ACTUATOR_MODELS)}"
             )
         overrides = dict(overrides or {})
-        unknown = sorted(set(overrides) - set(arm.joint_names))
+        unknown = sorted(set(overrides) - set(self.joint_names))
         if unknown:
             raise InputError(
                 f"actuator overrides for unknown joint(s) {unknown}; "
-                f"joints: {list(arm.joint_names)}"
+                f"joints: {list(self.joint_names)}"
             )
         params = []
         for joint in arm.joints:
@@ -161,12 +228,16 @@ class ActuatorBank:
                 else dataclasses.replace(joint.actuator, model=model)
             )
             changes = dict(overrides.get(joint.name, {}))
-            bad = sorted(set(changes) - set(_FIELDS))
+            valid = list(ActuatorParams.names())
+            bad = sorted(set(changes) - set(valid))
             if bad:
                 raise InputError(
-                    f"joint {joint.name!r}: unknown actuator parameter(s) {bad}; valid: {_FIELDS}"
+                    f"joint {joint.name!r}: unknown actuator parameter(s) {bad}; valid: {valid}"
                 )
-            params.append(_checked(dataclasses.replace(entry, **changes), joint.name))
+            try:
+                params.append(dataclasses.replace(entry, **changes))
+            except InputError as exc:
+                raise InputError(f"joint {joint.name!r}: {exc}") from None
         self.params = tuple(params)
         steps = []
         for joint, p in zip(arm.joints, self.params, strict=True):

@@ -1,7 +1,7 @@
 """The underwater arm plant: rigid body from Pinocchio, hydrodynamics compiled.
 
 Joint-space model (q, q̇ in Pinocchio's velocity order; SI units; frames as in
-:mod:`uvms_dyn.plant.arm`), shared/specs/hydrodynamics.md §2::
+:mod:`uvms_dyn.plant.arm`)::
 
     M(q) q̈ + b(q, q̇, t) = τ
     M = M_RB(q) + M_A(q),          M_A = Σ_i J_iᵀ M_A,i J_i
@@ -186,7 +186,7 @@ class Plant:
 
     Args:
         arm: The arm (its Pinocchio model is copied, never modified).
-        water: Density, gravity and current; default ``Water.from_arm(arm)``.
+        water: Density, gravity and current; default ``arm.water``.
 
     Attributes:
         arm: The arm.
@@ -198,13 +198,13 @@ class Plant:
 
     def __init__(self, arm: ArmModel, water: Water | None = None):
         self.arm = arm
-        self.water = Water.from_arm(arm) if water is None else water
+        self.water = arm.water if water is None else water
         self.nv = arm.nv
         self.model = pin.Model(arm.model)
         self.model.gravity = pin.Motion(np.array([0.0, 0.0, -self.water.gravity, 0.0, 0.0, 0.0]))
         self.data = self.model.createData()
         self._chain, self._tree = chain_layout(self.model)
-        density = arm.environment.density
+        density = arm.water.density
         scale = self.water.density / density if density > 0.0 else 1.0
         self._links = link_table(arm.links, self.water.density, self.water.gravity, scale)
         self._zeros = np.zeros(self.nv)

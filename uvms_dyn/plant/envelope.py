@@ -15,9 +15,10 @@ gives every moving link with collision geometry a :class:`LinkHydro`:
   volume), its frame H at the middle of that extent on the axis through the
   volume centroid, with x along the axis;
 * default coefficients: strip added mass (C_a = 1, prolate-spheroid axial
-  term), 12 drag strips, C_Dn = 1.1, C_Dax = 0.9, and a linear damping equal to
-  the quadratic drag linearised at 0.01 m/s (0.01 rad/s for rotation), which
-  is the small low-speed term of the shipped arm.
+  term), the default drag of :mod:`uvms_dyn.plant.hydro` (``DRAG_STRIPS``
+  strips, ``CD_NORMAL``, ``CD_AXIAL``), and a linear damping equal to the
+  quadratic drag linearised at 0.01 m/s (0.01 rad/s for rotation), which is
+  the small low-speed term of the shipped arm.
 
 Links fixed to the base are skipped (the vehicle's hydrodynamics are not
 modelled), as are links without collision geometry.
@@ -34,14 +35,19 @@ import numpy as np
 import pinocchio as pin
 
 from uvms_dyn.errors import ModelError
-from uvms_dyn.plant.arm import Environment, LinkHydro
-from uvms_dyn.plant.hydro import strip_added_mass
+from uvms_dyn.plant.hydro import (
+    CD_AXIAL,
+    CD_NORMAL,
+    DRAG_STRIPS,
+    LinkHydro,
+    axial_drag_coefficient,
+    cross_flow_coefficient,
+    strip_added_mass,
+)
+from uvms_dyn.plant.water import Water
 
 logger = logging.getLogger(__name__)
 
-DRAG_STRIPS = 12
-CD_NORMAL = 1.1
-CD_AXIAL = 0.9
 #: Speed [m/s] (and rate [rad/s]) at which the linear damping equals the quadratic drag.
 LINEARISATION_SPEED = 0.01
 
@@ -193,16 +199,17 @@ def _frame_with_x(axis: np.ndarray) -> np.ndarray:
 
 def _linear_damping(density: float, radius: float, length: float) -> np.ndarray:
     """Quadratic drag of the envelope linearised at LINEARISATION_SPEED, diagonal in H."""
-    cross_flow = 0.5 * density * CD_NORMAL * 2.0 * radius * length
-    axial = 0.5 * density * CD_AXIAL * np.pi * radius**2
-    rotation = 0.5 * density * CD_NORMAL * 2.0 * radius * length**4 / 32.0
+    per_length = cross_flow_coefficient(density, CD_NORMAL, radius)
+    cross_flow = per_length * length
+    axial = axial_drag_coefficient(density, CD_AXIAL, radius)
+    rotation = per_length * length**4 / 32.0  # ∫ |s|³ ds over the length: L⁴/32
     return LINEARISATION_SPEED * np.array([axial, cross_flow, cross_flow, 0.0, rotation, rotation])
 
 
 def derive_link_hydro(
     model: pin.Model,
     collision_model: pin.GeometryModel,
-    environment: Environment,
+    water: Water,
     masses: Mapping[str, float],
 ) -> tuple[LinkHydro, ...]:
     """Hydrodynamic links of an arm from its collision geometry (module docstring).
@@ -210,7 +217,7 @@ def derive_link_hydro(
     Args:
         model: The arm's rigid-body model.
         collision_model: Its collision geometry (placements in the joint frames).
-        environment: Fluid density for the added mass and drag defaults.
+        water: Its density is that of the added mass and drag defaults.
         masses: Rigid mass per URDF link name [kg] (recorded on each link).
 
     Returns:
@@ -246,9 +253,9 @@ def derive_link_hydro(
         joint_id = int(objects[0].parentJoint)
         for array in (placement, x_axis, centroid):
             array.setflags(write=False)
-        added = strip_added_mass(environment.density, radius, length, x_axis)
+        added = strip_added_mass(water.density, radius, length, x_axis)
         added.setflags(write=False)
-        damping = _linear_damping(environment.density, radius, length)
+        damping = _linear_damping(water.density, radius, length)
         damping.setflags(write=False)
         links.append(
             LinkHydro(

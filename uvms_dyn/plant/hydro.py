@@ -1,6 +1,6 @@
 """Per-link hydrodynamics of slender links: added mass, its Coriolis term, drag, buoyancy.
 
-Conventions (shared/specs/hydrodynamics.md §1): twists ν = [v; ω] [m/s, rad/s]
+Conventions: twists ν = [v; ω] [m/s, rad/s]
 and wrenches w = [f; n] [N, N m], linear part first, as Pinocchio's ``Motion``
 and ``Force``. The hydro frame H of a link sits at the envelope centroid with
 the cylinder axis along the unit vector ``axis`` (expressed in H); the joint
@@ -17,21 +17,25 @@ water (v_c the world current) and â_r = J̇q̇ + [ω × Rᵀv_c; 0]:
   moments of these forces);
 * buoyancy w_B: ρgV along world +z at the centre of buoyancy.
 
-This module holds the parameter formulas and packs them once per plant
-(:func:`link_table`); the per-evaluation arithmetic runs compiled in
-:mod:`uvms_dyn.plant.kernels`.
+This module holds the per-link parameters (:class:`LinkHydro`), their default
+drag coefficients, the formulas of the coefficients, and packs them once per
+plant (:func:`link_table`); the per-evaluation arithmetic runs compiled in
+:mod:`uvms_dyn.plant.kernels`. It imports nothing else of the plant.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-if TYPE_CHECKING:  # model.py imports this module; the annotation only needs the name
-    from uvms_dyn.plant.arm import LinkHydro
+#: Default number of drag strips along a link's axis.
+DRAG_STRIPS = 12
+#: Default cross-flow drag coefficient C_Dn (on the projected area 2rL).
+CD_NORMAL = 1.1
+#: Default axial drag coefficient C_Dax (on the end area πr²).
+CD_AXIAL = 0.9
 
 # Columns of LinkTable.values (read by uvms_dyn.plant.kernels)
 LINK_ADDED = 0  # M_A in J, row-major (36)
@@ -42,6 +46,65 @@ LINK_AXIAL = 76  # ½ρC_Dax πr² [kg/m]
 LINK_CENTROID = 77  # envelope centroid in J [m] (3)
 LINK_AXIS = 80  # unit envelope axis in J (3)
 LINK_WIDTH = 83
+
+
+@dataclass(frozen=True)
+class LinkHydro:
+    """Hydrodynamic parameters of one link, attached to the joint that carries it.
+
+    Attributes:
+        link: URDF link name.
+        joint: Name of the Pinocchio joint whose body contains the link.
+        joint_id: Index of that joint in ``pin.Model.joints`` (1-based; 0 is the universe).
+        joint_M_hydro: Placement of the hydro frame H in the joint frame J,
+            homogeneous matrix, shape (4, 4), [m].
+        radius: Envelope radius r [m] (added mass and drag only).
+        length: Envelope length L [m].
+        axis: Unit cylinder axis in H, shape (3,).
+        volume: Real displaced volume V [m³] (buoyancy only).
+        center_of_buoyancy: Centre of buoyancy in J [m], shape (3,).
+        added_mass: M_A in H about the H origin, [kg | kg m | kg m²] blocks, shape (6, 6).
+        drag_strips: Number of strips for the drag integration along the axis
+            (default :data:`DRAG_STRIPS`).
+        cd_normal: Cross-flow drag coefficient C_Dn (on the projected area 2rL;
+            default :data:`CD_NORMAL`).
+        cd_axial: Axial drag coefficient C_Dax (on the end area πr²; default :data:`CD_AXIAL`).
+        linear_damping: Diagonal linear damping in H, [N s/m ×3, N m s/rad ×3], shape (6,).
+        link_mass: Rigid mass of the link [kg] (for summaries).
+        source: ``"urdf"`` when read from extension elements, ``"geometry"`` when
+            derived from collision geometry.
+    """
+
+    link: str
+    joint: str
+    joint_id: int
+    joint_M_hydro: np.ndarray
+    radius: float
+    length: float
+    axis: np.ndarray
+    volume: float
+    center_of_buoyancy: np.ndarray
+    added_mass: np.ndarray
+    drag_strips: int
+    cd_normal: float
+    cd_axial: float
+    linear_damping: np.ndarray
+    link_mass: float
+    source: str = "urdf"
+
+
+def cross_flow_coefficient(density: float, cd_normal: float, radius: float) -> float:
+    """½ρ C_Dn 2r [kg/m²]: cross-flow drag per unit length of the envelope and unit speed².
+
+    A piece of length ds moving across its axis at speed v_n feels the force
+    ½ρ C_Dn 2r ds |v_n| v_n; multiply the result by ds for that piece.
+    """
+    return 0.5 * density * cd_normal * 2.0 * radius
+
+
+def axial_drag_coefficient(density: float, cd_axial: float, radius: float) -> float:
+    """½ρ C_Dax πr² [kg/m]: the axial drag force per unit axial speed², at the centroid."""
+    return 0.5 * density * cd_axial * np.pi * radius**2
 
 
 def skew(p: np.ndarray) -> np.ndarray:
@@ -216,10 +279,12 @@ def link_table(
         values[i, LINK_BUOYANCY_MOMENT : LINK_BUOYANCY_MOMENT + 3] = lift * np.asarray(
             link.center_of_buoyancy
         )
-        values[i, LINK_AXIAL] = 0.5 * density * link.cd_axial * np.pi * link.radius**2
+        values[i, LINK_AXIAL] = axial_drag_coefficient(density, link.cd_axial, link.radius)
         values[i, LINK_CENTROID : LINK_CENTROID + 3] = centroid
         values[i, LINK_AXIS : LINK_AXIS + 3] = axis
-        cross_flow = 0.5 * density * link.cd_normal * 2.0 * link.radius * link.length / count
+        cross_flow = (
+            cross_flow_coefficient(density, link.cd_normal, link.radius) * link.length / count
+        )
         offsets = strip_offsets(link.length, count)
         strip_rows.append(np.column_stack([offsets, np.full(count, cross_flow)]))
     strips = np.concatenate(strip_rows) if strip_rows else np.zeros((0, 2))

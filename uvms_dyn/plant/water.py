@@ -1,4 +1,4 @@
-"""The water around the arm: density, gravity and the current.
+"""The water around the arm: density, gravity, viscosity and the current.
 
 A current model gives the irrotational, spatially uniform current velocity
 v_c(t) [m/s], shape (3,), in the world frame (``base_link``, z up) at time
@@ -13,7 +13,7 @@ Models (:data:`CURRENT_MODELS`, built by name with :func:`make_current`):
 * ``constant``: a fixed vector.
 * ``gauss_markov``: speed V, azimuth ψ and elevation θ, each a bounded
   first-order Gauss–Markov process ẋ = −μ(x − x̄) + σw (w unit white noise),
-  discretised exactly about its mean x̄ every ``sample_time`` (spec §1.6),
+  discretised exactly about its mean x̄ every ``sample_time``,
   x_{k+1} = x̄ + e^{−μΔt}(x_k − x̄) + σ√((1 − e^{−2μΔt})/(2μ))·N(0,1), then
   clamped to [minimum, maximum]; v_c = V (cos ψ cos θ, sin ψ cos θ, sin θ),
   linearly interpolated between samples so that it is continuous in t.
@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from typing import Any, Protocol
 
 import numpy as np
@@ -333,56 +333,76 @@ def make_current(name: str, params: Mapping[str, Any] | None = None) -> CurrentM
 
 @dataclass(frozen=True)
 class Water:
-    """The fluid the arm moves in.
+    """The fluid the arm moves in; ``Water()`` is fresh water at rest under standard gravity.
+
+    An arm declares its water (``ArmModel.water``, read from the URDF's
+    ``<hydro_environment>``, with a constant current); a scenario changes it with
+    :meth:`replace`, e.g. ``arm.water.replace(density=1025.0, current=model)``.
 
     Attributes:
         density: Fluid density ρ [kg/m³]. Drag and buoyancy use it; the plant
             scales the arm's declared added mass and linear damping by ρ/ρ_arm
             (both are proportional to the density), ρ_arm being
-            ``arm.environment.density``.
+            ``arm.water.density``.
         gravity: Gravitational acceleration g [m/s²], acting along world −z on
             the rigid bodies; buoyancy ρgV acts along +z.
-        current: The current model (world velocity at a time).
+        current: The current model (world velocity at a time); default none.
+        kinematic_viscosity: ν [m²/s] (for Reynolds numbers; the drag
+            coefficients are fixed).
+
+    Raises:
+        InputError: a density, gravity or viscosity that is not a finite number
+            >= 0, or a current without ``velocity(t)``.
     """
 
-    density: float
-    gravity: float
-    current: CurrentModel
+    density: float = 1000.0
+    gravity: float = 9.81
+    current: CurrentModel = field(default_factory=ConstantCurrent)
+    kinematic_viscosity: float = 1.0e-6
 
     def __post_init__(self) -> None:
-        for name in ("density", "gravity"):
+        for name in ("density", "gravity", "kinematic_viscosity"):
             value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0.0:
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not math.isfinite(value)
+                or value < 0.0
+            ):
                 raise InputError(f"water {name}: expected a finite number >= 0, got {value!r}")
+            object.__setattr__(self, name, float(value))
         if not callable(getattr(self.current, "velocity", None)):
             raise InputError(
                 f"water current: expected a current model with velocity(t), got {self.current!r}"
             )
 
-    @classmethod
-    def from_arm(
-        cls,
-        arm: Any,
+    def replace(
+        self,
+        *,
         density: float | None = None,
         gravity: float | None = None,
         current: CurrentModel | Sequence[float] | np.ndarray | None = None,
+        kinematic_viscosity: float | None = None,
     ) -> Water:
-        """The water an arm declares (``arm.environment``), with optional overrides.
+        """This water with some of its values replaced; an argument left None keeps its value.
 
         Args:
-            arm: An :class:`~uvms_dyn.plant.arm.ArmModel`.
-            density: Override of ρ [kg/m³].
-            gravity: Override of g [m/s²].
-            current: A current model, or a constant world velocity [m/s] of shape
-                (3,); default: the arm's constant current.
+            density: ρ [kg/m³].
+            gravity: g [m/s²].
+            current: A current model, or a constant world velocity [m/s] of shape (3,).
+            kinematic_viscosity: ν [m²/s].
+
+        Raises:
+            InputError: an invalid value (as the constructor), or a velocity that is
+                not 3 finite numbers.
         """
-        environment = arm.environment
-        if current is None:
-            current = ConstantCurrent(environment.current)
-        elif not callable(getattr(current, "velocity", None)):
+        if current is not None and not callable(getattr(current, "velocity", None)):
             current = ConstantCurrent(current)  # type: ignore[arg-type]
-        return cls(
-            density=float(environment.density if density is None else density),
-            gravity=float(environment.gravity if gravity is None else gravity),
-            current=current,  # type: ignore[arg-type]
+        return Water(
+            density=self.density if density is None else density,
+            gravity=self.gravity if gravity is None else gravity,
+            current=self.current if current is None else current,  # type: ignore[arg-type]
+            kinematic_viscosity=(
+                self.kinematic_viscosity if kinematic_viscosity is None else kinematic_viscosity
+            ),
         )

@@ -24,7 +24,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from uvms_dyn.errors import InputError, RunRecordError, UvmsError, ViewerError
-from uvms_dyn.plant.arm import ArmModel, load_arm
+from uvms_dyn.plant.arm import ArmModel
+from uvms_dyn.plant.urdf import load_arm
 from uvms_dyn.viz.backend import CommandRecorder, import_meshcat, standalone_html
 from uvms_dyn.viz.scene import ArmScene, send_poses
 

@@ -180,7 +180,7 @@ class ArmScene:
     Args:
         arm: The arm to draw (its ``visual_model`` gives shapes and colours).
         current: Water current velocity in the world frame [m/s], shape (3,);
-            default: the arm's environment current.
+            default: the current of the arm's water at t = 0.
         force_scale: Length of the per-link force arrows [m/N].
         tip_frame: Frame whose origin draws the trail; default ``"claw_tip"``
             when the arm has it, else the model's last frame.
@@ -200,7 +200,7 @@ class ArmScene:
         self.arm = arm
         self._model = arm.model
         self._data = arm.create_data()
-        default_current = arm.environment.current if current is None else current
+        default_current = arm.water.current.velocity(0.0) if current is None else current
         self.current = vector("current", default_current, 3)
         if not (np.isfinite(force_scale) and force_scale > 0):
             raise InputError(f"force_scale: expected a finite number > 0 [m/N], got {force_scale}")
