@@ -40,8 +40,8 @@
     holds the upper arm horizontal (0 down, 180 up); elbow and wrist eta = 180 is a
     straight joint, smaller angles bend the next link down.
   * Actuators: water-hydraulic valve-controlled cylinders; parameters are plausible
-    values from the formula sheet ranges (shared/specs/hydrodynamics.md section 4),
-    not identified from the real arm.
+    values for such an arm, not identified from the real one (the actuator chain and
+    every parameter: docs/actuator.md; the dynamics model: docs/model.md).
 -->
 <robot name="uvms_arm">
 
@@ -296,7 +296,7 @@
     same reason: with the arm straight up or down the neck's yaw inertia is the turret's plus
     the tubes' own (no added mass in roll); with a 0.08 m turret it was 0.031 kg m^2 and
     B_h = 120 N m s/rad made a -4950 1/s mode, unstable for RK4 at 1.25 ms
-    (tests/test_stiffness.py). A weaker neck valve instead could not hold the extended arm
+    (tests/plant/test_stiffness.py). A weaker neck valve instead could not hold the extended arm
     against a 0.3 m/s current (scenarios/sine_current.toml).
   -->
   <joint_extension joint="neck">
