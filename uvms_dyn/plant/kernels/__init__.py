@@ -2,8 +2,11 @@
 
 ``spatial`` (cross products), ``kinematics`` (chain kinematics), ``hydro`` (link
 wrenches and their assembly), ``linalg`` (Cholesky solve), ``actuator`` (actuators and
-the dead-time FIFO), ``dynamics`` (forward dynamics, state derivative), ``integrate``
-(vector updates of RK4).
+the dead-time FIFO), ``dynamics`` (forward dynamics, state derivative, with Pinocchio's
+rigid terms as inputs), ``integrate`` (vector updates of RK4), ``rigid`` (the rigid-body
+terms M_RB, C q̇ + g, g, inverse dynamics), ``plant`` (the whole state derivative with
+no Pinocchio call), ``delay`` (the dead-time FIFO for delays of any length) and
+``advance`` (one controller sample: RK4 substeps, dead time, divergence check).
 
 Why numba. One plant evaluation needs, per link, a handful of 3-vector cross
 products and 6×6 products, the Jacobian congruence Σ JᵢᵀM_A,iJᵢ and a 5–9 DOF
@@ -18,10 +21,12 @@ that only the first run after a change pays the compile time. The signatures
 are deliberately simple (C- or F-ordered float64/int64 arrays and floats) so
 that each function compiles once.
 
-Rigid-body terms (M_RB, C q̇ + g) come from Pinocchio; everything here takes
-them as inputs. The serial-chain (or tree) kinematics are recomputed here from
-the joint placements and axes packed once by :func:`uvms_dyn.plant.dynamics.chain_layout`;
-the link parameters are packed by :func:`uvms_dyn.plant.hydro.link_table`.
+``dynamics`` takes the rigid-body terms (M_RB, C q̇ + g) from Pinocchio as inputs;
+``rigid``, ``plant`` and ``advance`` compute them from the spatial inertias packed
+once by :func:`uvms_dyn.plant.rigid.rigid_tables`. The serial-chain (or tree)
+kinematics are recomputed here from the joint placements and axes packed once by
+:func:`uvms_dyn.plant.dynamics.chain_layout`; the link parameters are packed by
+:func:`uvms_dyn.plant.hydro.link_table`.
 
 Layouts (n joints, nl hydrodynamic links, ns strips):
 
@@ -38,6 +43,9 @@ Layouts (n joints, nl hydrodynamic links, ns strips):
 * ``strips``: float (ns, 2): offset s from the centroid along e [m],
   cross-flow coefficient ½ρC_Dn·2r·ds [kg/m].
 * ``actuators``: float (nv, ACTUATOR_WIDTH), see the ``A_*`` offsets.
+* ``inertia``: float (n, 36): spatial inertia of each joint's body about the joint
+  origin, joint frame, row-major; ``armature`` float (nv,); ``gravity`` float (3,)
+  [m/s²] in the world frame (:class:`uvms_dyn.plant.rigid.RigidTables`).
 
 Frames: twists ν = [v; ω], wrenches w = [f; n], linear first, in each joint's
 LOCAL frame; the world frame is the fixed base, z up.

@@ -1,0 +1,336 @@
+"""The compiled plant against Pinocchio and the Python plant: rigid terms, ẏ, one sample."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from tests.support.reference_plant import ARM_NAMES, arm_by_name, random_state
+from uvms_dyn.experiment.scenario import load_scenario, with_duration
+from uvms_dyn.experiment.simulate import build_plant, simulate
+from uvms_dyn.plant.actuator import ActuatorBank, DelayLine
+from uvms_dyn.plant.compiled import CompiledPlant, ExactDelayLine, exact_delays
+from uvms_dyn.plant.dynamics import ActuatedPlant, Plant, chain_layout
+from uvms_dyn.plant.integrate import rk4_step
+from uvms_dyn.plant.kernels import plant as plant_kernels
+from uvms_dyn.plant.kernels import rigid
+from uvms_dyn.plant.kernels.advance import STATUS_NON_FINITE, STATUS_OK
+from uvms_dyn.plant.kernels.kinematics import chain_kinematics
+from uvms_dyn.plant.rigid import rigid_tables
+from uvms_dyn.plant.water import Water
+
+STATES = 50
+TOLERANCE = 1e-12
+CURRENT = np.array([0.25, -0.15, 0.1])
+
+
+def assert_close(actual, expected, what):
+    """‖Δ‖ ≤ 1e-12·max(‖ref‖, 1) (2-norm of vectors, Frobenius norm of matrices)."""
+    error = np.linalg.norm(np.asarray(actual) - expected)
+    bound = TOLERANCE * max(np.linalg.norm(expected), 1.0)
+    assert error <= bound, f"{what}: ‖Δ‖ = {error:.3e} > {bound:.3e}"
+
+
+def full_crba(model, data, q):
+    upper = pin.crba(model, data, q).copy()  # Pinocchio fills the upper triangle only
+    return np.triu(upper) + np.triu(upper, 1).T
+
+
+def with_armature(model, seed):
+    """A copy of ``model`` whose joints carry a rotor inertia (armature) of 0.01–0.1."""
+    copy = pin.Model(model)
+    copy.armature = np.random.default_rng(seed).uniform(0.01, 0.1, model.nv)
+    return copy
+
+
+@pytest.mark.parametrize("armature", [False, True], ids=["plain", "armature"])
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_rigid_terms_match_pinocchio(name, armature):
+    arm = arm_by_name(name)
+    model = with_armature(arm.model, 3) if armature else pin.Model(arm.model)
+    data = model.createData()
+    chain, tree = chain_layout(model)
+    tables = rigid_tables(model)
+    rng = np.random.default_rng(11)
+    for _ in range(STATES):
+        q, v = random_state(arm, rng)
+        qdd = rng.standard_normal(arm.nv)
+        assert_close(
+            rigid.mass_matrix(chain, tree, tables.inertia, tables.armature, q),
+            full_crba(model, data, q),
+            "M_RB",
+        )
+        assert_close(
+            rigid.nonlinear_effects(chain, tree, tables.inertia, tables.gravity, q, v),
+            pin.nonLinearEffects(model, data, q, v),
+            "C q̇ + g",
+        )
+        assert_close(
+            rigid.generalized_gravity(chain, tree, tables.inertia, tables.gravity, q),
+            pin.computeGeneralizedGravity(model, data, q),
+            "g",
+        )
+        assert_close(
+            rigid.inverse_dynamics(
+                chain, tree, tables.inertia, tables.armature, tables.gravity, q, v, qdd
+            ),
+            pin.rnea(model, data, q, v, qdd),
+            "rnea",
+        )
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_rigid_tables_follow_the_model_gravity(name):
+    """A model with another gravity vector: the tables carry it, g(q) follows it."""
+    arm = arm_by_name(name)
+    model = pin.Model(arm.model)
+    model.gravity = pin.Motion(np.array([1.5, -2.0, -3.0, 0.0, 0.0, 0.0]))
+    data = model.createData()
+    chain, tree = chain_layout(model)
+    tables = rigid_tables(model)
+    np.testing.assert_array_equal(tables.gravity, [1.5, -2.0, -3.0])
+    rng = np.random.default_rng(12)
+    for _ in range(STATES):
+        q, _ = random_state(arm, rng)
+        assert_close(
+            rigid.generalized_gravity(chain, tree, tables.inertia, tables.gravity, q),
+            pin.computeGeneralizedGravity(model, data, q),
+            "g",
+        )
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_kinematics_match_pinocchio_jacobians_and_their_time_variation(name):
+    """LOCAL twists, Jacobians and J̇q̇ (the zero-acceleration spatial acceleration)."""
+    arm = arm_by_name(name)
+    model = pin.Model(arm.model)
+    data = model.createData()
+    chain, tree = chain_layout(model)
+    rng = np.random.default_rng(13)
+    for _ in range(STATES):
+        q, v = random_state(arm, rng)
+        _, _, twist, bias, jacobian = chain_kinematics(chain, tree, q, v, arm.nv)
+        pin.computeJointJacobiansTimeVariation(model, data, q, v)
+        pin.computeJointJacobians(model, data, q)
+        pin.forwardKinematics(model, data, q, v, np.zeros(arm.nv))
+        for j in range(1, model.njoints):
+            local = pin.getJointJacobian(model, data, j, pin.LOCAL)
+            assert_close(jacobian[j - 1], local, f"J_{j}")
+            assert_close(twist[j - 1], local @ v, f"ν_{j}")
+            rate = pin.getJointJacobianTimeVariation(model, data, j, pin.LOCAL)
+            assert_close(bias[j - 1], rate @ v, f"J̇q̇_{j}")
+            assert_close(bias[j - 1], data.a[j].vector, f"a_{j}(q̈ = 0)")
+
+
+def empty_links():
+    return np.zeros((0, 3), dtype=np.int64), np.zeros((0, 83)), np.zeros((0, 2))
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_dry_arm_acceleration_matches_aba(name):
+    """Without hydrodynamic links the compiled forward dynamics is Pinocchio's aba."""
+    arm = arm_by_name(name)
+    model = pin.Model(arm.model)
+    data = model.createData()
+    chain, tree = chain_layout(model)
+    tables = rigid_tables(model)
+    rng = np.random.default_rng(14)
+    for _ in range(STATES):
+        q, v = random_state(arm, rng)
+        tau = 5.0 * rng.standard_normal(arm.nv)
+        acceleration = plant_kernels.acceleration(
+            chain, tree, *tables, *empty_links(), q, v, np.zeros(3), tau
+        )
+        assert_close(acceleration, pin.aba(model, data, q, v, tau), "q̈")
+
+
+@pytest.mark.parametrize("model", ["valve", "lag", "ideal"])
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_compiled_derivative_matches_actuated_plant(name, model):
+    arm = arm_by_name(name)
+    plant = ActuatedPlant(
+        Plant(arm, Water.from_arm(arm, current=CURRENT)), ActuatorBank(arm, 1e-3, model)
+    )
+    compiled = CompiledPlant(plant)
+    rng = np.random.default_rng(15)
+    for _ in range(STATES):
+        q, v = random_state(arm, rng)
+        y = plant.state(q, v, rng.uniform(-1.0, 1.0, arm.nv))
+        command = rng.uniform(-25.0, 25.0, arm.nv)
+        t = rng.uniform(0.0, 10.0)
+        assert_close(compiled.derivative(t, y, command), plant.derivative(t, y, command), "ẏ")
+
+
+def test_compiled_acceleration_matches_plant_with_current():
+    arm = arm_by_name("uvms_arm")
+    plant = Plant(arm, Water.from_arm(arm, current=CURRENT))
+    compiled = CompiledPlant(ActuatedPlant(plant, ActuatorBank(arm, 1e-3)))
+    chain, tree, inertia, armature, gravity, ints, values, strips, _ = compiled.tables
+    rng = np.random.default_rng(16)
+    for _ in range(STATES):
+        q, v = random_state(arm, rng)
+        tau = 5.0 * rng.standard_normal(arm.nv)
+        assert_close(
+            plant_kernels.acceleration(
+                chain, tree, inertia, armature, gravity, ints, values, strips, q, v, CURRENT, tau
+            ),
+            plant.acceleration(q, v, tau, CURRENT),
+            "q̈",
+        )
+
+
+# --------------------------------------------------------------------------- dead time
+
+
+def command_sequence(rng, steps, nv):
+    """Piecewise-constant commands (held over 8 steps, as a controller sample) [V]."""
+    return np.repeat(rng.uniform(-20.0, 20.0, (steps // 8 + 1, nv)), 8, axis=0)[:steps]
+
+
+def test_whole_step_delays_give_the_fifo_entries_bit_for_bit():
+    rng = np.random.default_rng(17)
+    steps = np.array([0, 1, 3, 7, 40])
+    fifo = DelayLine(steps, np.full(5, 2.0))
+    exact = ExactDelayLine(steps.astype(float), np.full(5, 2.0))
+    for command in command_sequence(rng, 300, 5):
+        np.testing.assert_array_equal(exact.push(command), fifo.push(command))
+
+
+def test_fractional_delays_interpolate_the_neighbouring_commands():
+    rng = np.random.default_rng(18)
+    delay = np.array([0.25, 1.5, 3.75, 6.1, 39.9])
+    whole = np.floor(delay).astype(np.int64)
+    fraction = delay - whole
+    initial = rng.uniform(-1.0, 1.0, 5)
+    before, after = DelayLine(whole, initial), DelayLine(whole + 1, initial)
+    exact = ExactDelayLine(delay, initial)
+    for command in command_sequence(rng, 300, 5):
+        expected = (1.0 - fraction) * before.push(command) + fraction * after.push(command)
+        np.testing.assert_allclose(exact.push(command), expected, rtol=0.0, atol=1e-14)
+
+
+def test_exact_delays_are_whole_for_multiples_of_the_step_and_fractional_otherwise():
+    arm = arm_by_name("uvms_arm")
+    overrides = {name: {"dead_time": 0.05} for name in arm.joint_names}
+    whole = ActuatorBank(arm, 0.00125, "valve", overrides)
+    np.testing.assert_array_equal(exact_delays(whole), whole.delay_steps)
+    fractional = ActuatorBank(arm, 0.0015, "valve", overrides)
+    np.testing.assert_allclose(exact_delays(fractional), 0.05 / 0.0015, rtol=1e-15)
+    np.testing.assert_array_equal(exact_delays(ActuatorBank(arm, 0.0015, "ideal")), 0.0)
+
+
+# --------------------------------------------------------------------------- one sample
+
+
+CURRENTS = {
+    "gauss_markov": ("sine_current", []),
+    "sinusoidal": (
+        "paper_sine",
+        [
+            'water.current.model="sinusoidal"',
+            "water.current.mean=[0.2, 0.0, 0.05]",
+            "water.current.amplitude=[0.15, 0.1, 0.0]",
+            "water.current.period=1.5",
+        ],
+    ),
+}
+
+
+def initial_state(scenario, plant):
+    """At rest at the reference's start, held joints at their hold angle, shape (3 nv,)."""
+    arm = scenario.arm
+    eta = np.empty(arm.nv)
+    eta[[arm.joint_index(name) for name in scenario.controlled]] = scenario.reference.initial
+    for name, angle in scenario.hold_angles.items():
+        eta[arm.joint_index(name)] = angle
+    return plant.state(arm.to_joint(eta), np.zeros(arm.nv))
+
+
+def recorded_commands(scenario):
+    """The signed joint commands of a closed-loop run of the scenario, shape (N, nv) [V]."""
+    record = simulate(scenario, "pid", progress=False)
+    arm = scenario.arm
+    columns = [arm.joint_index(name) for name in scenario.controlled]
+    signs = np.array([joint.angle_map.sign for joint in arm.joints])
+    full = np.zeros((record.samples, arm.nv))
+    full[:, columns] = record.U
+    return full * signs
+
+
+@pytest.mark.parametrize("current", sorted(CURRENTS))
+def test_compiled_sample_matches_the_python_substeps(current):
+    """Valve actuators with dead time, a real command sequence: y after every sample."""
+    name, overrides = CURRENTS[current]
+    scenario = with_duration(load_scenario(name, overrides), 3.0)
+    plant = build_plant(scenario)
+    compiled = CompiledPlant(plant)
+    assert set(plant.actuators.models) == {"valve"} and plant.actuators.delay_steps.min() > 0
+    h, substeps = scenario.plant_step, round(scenario.control_period / scenario.plant_step)
+    commands = recorded_commands(scenario)
+    assert len(commands) >= 300
+    y = initial_state(scenario, plant)
+    y_compiled = y.copy()
+    fifo, fifo_compiled = plant.actuators.delay_line(), compiled.delay_line()
+    for k, command in enumerate(commands):
+        t = k * scenario.control_period
+        result = compiled.advance(
+            y_compiled, command, fifo_compiled, compiled.current_table(t, substeps), substeps
+        )
+        for step in range(substeps):
+            delayed = fifo.push(command)
+            if step == 0:
+                assert_close(result.delayed, delayed, "delayed command")
+                assert_close(result.rate, plant.derivative(t, y, delayed), "ẏ at the sample")
+                assert_close(
+                    result.torque, plant.torque(y, delayed), "actuator torque at the sample"
+                )
+            y = rk4_step(plant.derivative, t + step * h, y, h, delayed)
+        assert (result.status, result.steps) == (STATUS_OK, substeps)
+        assert_close(y_compiled, y, f"y after sample {k}")
+
+
+def test_compiled_sample_with_a_fractional_dead_time_matches_the_python_substeps():
+    """A plant step that does not divide the dead time: the exact FIFO inside the kernel."""
+    arm = arm_by_name("uvms_arm")
+    overrides = {name: {"dead_time": 0.05} for name in arm.joint_names}
+    plant = ActuatedPlant(Plant(arm), ActuatorBank(arm, 0.0015, "valve", overrides))
+    compiled = CompiledPlant(plant)
+    assert np.all(compiled.delay % 1.0 > 0.3)
+    substeps = 7
+    rng = np.random.default_rng(19)
+    y = plant.state(arm.to_joint(np.array([90.0, 100.0, 120.0, 150.0, 90.0])), np.zeros(arm.nv))
+    y_compiled = y.copy()
+    fifo, fifo_compiled = compiled.delay_line(), compiled.delay_line()
+    currents = np.zeros((2 * substeps + 1, 3))
+    commands = np.repeat(rng.uniform(-15.0, 15.0, (20, arm.nv)), 10, axis=0)
+    for k, command in enumerate(commands):
+        compiled.advance(y_compiled, command, fifo_compiled, currents, substeps)
+        for _ in range(substeps):
+            y = rk4_step(plant.derivative, 0.0, y, plant.actuators.step, fifo.push(command))
+        assert_close(y_compiled, y, f"y after sample {k}")
+
+
+def test_a_state_that_becomes_non_finite_stops_the_sample_at_that_step():
+    """RK4 far beyond its stability limit: the kernel reports the step the Python loop finds."""
+    arm = arm_by_name("uvms_arm")
+    step = 0.1
+    plant = ActuatedPlant(Plant(arm), ActuatorBank(arm, step, "valve"))
+    compiled = CompiledPlant(plant)
+    y = plant.state(arm.to_joint(np.array([90.0, 100.0, 120.0, 150.0, 90.0])), np.zeros(arm.nv))
+    command = np.full(arm.nv, 10.0)
+    fifo = plant.actuators.delay_line()
+    python_steps = None
+    y_python = y.copy()
+    for n in range(1, 1001):
+        y_python = rk4_step(plant.derivative, 0.0, y_python, step, fifo.push(command))
+        if not np.all(np.isfinite(y_python)):
+            python_steps = n
+            break
+    assert python_steps is not None and python_steps > 1
+    result = compiled.advance(y, command, compiled.delay_line(), np.zeros((2 * 1000 + 1, 3)), 1000)
+    assert (result.status, result.steps) == (STATUS_NON_FINITE, python_steps)
+    assert not np.all(np.isfinite(y))
+    assert math.isfinite(result.rate[0])

@@ -1,0 +1,196 @@
+"""The actuated plant as compiled kernels: no Pinocchio call per evaluation.
+
+:class:`CompiledPlant` packs an :class:`~uvms_dyn.plant.dynamics.ActuatedPlant` once
+(its kinematic tree, hydrodynamic links and actuators, plus the rigid-body tables of
+:func:`uvms_dyn.plant.rigid.rigid_tables`) and calls
+:mod:`uvms_dyn.plant.kernels.plant` (ẏ) and :mod:`uvms_dyn.plant.kernels.advance`
+(one controller sample of RK4 substeps with the dead-time FIFO inside). It computes
+the same ẏ as :meth:`ActuatedPlant.derivative`, which stays the validated reference
+(Pinocchio's ``crba`` and ``nonLinearEffects``), up to the order of floating-point
+additions.
+
+The dead time is realised exactly for any plant step by :class:`ExactDelayLine`: a
+fractional number of steps interpolates between the two neighbouring FIFO entries
+(:mod:`uvms_dyn.plant.kernels.delay`); a whole number gives the entries of
+:class:`~uvms_dyn.plant.actuator.DelayLine` bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from uvms_dyn import validate
+from uvms_dyn.plant.actuator import ActuatorBank
+from uvms_dyn.plant.dynamics import ActuatedPlant
+from uvms_dyn.plant.kernels import advance as advance_kernels
+from uvms_dyn.plant.kernels import plant as plant_kernels
+from uvms_dyn.plant.kernels.delay import delay_push_into
+from uvms_dyn.plant.rigid import rigid_tables
+
+WHOLE_STEP_TOLERANCE = 1e-9
+"""A dead time within this many plant steps of a whole number is taken as that number."""
+
+
+def exact_delays(actuators: ActuatorBank) -> np.ndarray:
+    """Dead time per joint in plant steps T_d/Δt (0 for ``ideal``), float, shape (nv,).
+
+    Values within :data:`WHOLE_STEP_TOLERANCE` of a whole number are rounded to it, so
+    that a dead time that is a multiple of the step (up to the rounding of T_d/Δt)
+    reproduces :attr:`ActuatorBank.delay_steps` exactly.
+    """
+    delays = np.zeros(actuators.nv)
+    for j, p in enumerate(actuators.params):
+        if p.model == "ideal":
+            continue
+        steps = p.dead_time / actuators.step
+        whole = round(steps)
+        delays[j] = whole if abs(steps - whole) <= WHOLE_STEP_TOLERANCE else steps
+    return delays
+
+
+class ExactDelayLine:
+    """FIFO of past commands that realises each joint's dead time for any plant step.
+
+    The state is ``buffer`` (past commands [V], shape (depth, nv), a ring) and ``head``
+    (the row the next command goes to); :meth:`push` is called once per plant step.
+    Commands before the first push are ``initial``.
+
+    Args:
+        delay: Dead time per joint in plant steps d_j >= 0, float, shape (nv,)
+            (:func:`exact_delays`).
+        initial: Command assumed before t = 0 [V], shape (nv,).
+    """
+
+    def __init__(self, delay: np.ndarray, initial: np.ndarray):
+        self.delay = np.array(delay, dtype=float)
+        depth = math.floor(float(self.delay.max(initial=0.0))) + 2
+        self.buffer = np.tile(np.asarray(initial, dtype=float), (depth, 1))
+        self.head = 0
+
+    def push(self, command: np.ndarray) -> np.ndarray:
+        """Store this step's command [V], shape (nv,); return the delayed commands, shape (nv,).
+
+        Not validated (once per plant step).
+        """
+        out = np.empty(self.delay.shape[0])
+        delay_push_into(self.buffer, self.head, self.delay, np.asarray(command, dtype=float), out)
+        self.head = (self.head + 1) % self.buffer.shape[0]
+        return out
+
+
+class SampleResult(NamedTuple):
+    """What :meth:`CompiledPlant.advance` reports about one controller sample.
+
+    Attributes:
+        status: :data:`~uvms_dyn.plant.kernels.advance.STATUS_OK` or
+            :data:`~uvms_dyn.plant.kernels.advance.STATUS_NON_FINITE`.
+        steps: Plant steps taken (the last one made the state non-finite unless OK).
+        delayed: Delayed command of the first plant step [V], shape (nv,).
+        rate: ẏ at the start of the sample under that command, shape (3 nv,).
+        torque: Actuator torque there [N m | N], shape (nv,).
+    """
+
+    status: int
+    steps: int
+    delayed: np.ndarray
+    rate: np.ndarray
+    torque: np.ndarray
+
+
+class CompiledPlant:
+    """An actuated plant packed for the compiled kernels.
+
+    Args:
+        plant: The actuated plant (its plant step is ``plant.actuators.step``).
+
+    Attributes:
+        plant: The actuated plant.
+        nv: Number of joints.
+        step: Plant step h [s].
+        tables: The kernel arguments (chain, tree, inertia, armature, gravity, link_ints,
+            link_values, strips, actuators) in the order every kernel of
+            :mod:`uvms_dyn.plant.kernels.plant` and :mod:`uvms_dyn.plant.kernels.advance`
+            takes them.
+        delay: Dead time per joint in plant steps (:func:`exact_delays`).
+    """
+
+    def __init__(self, plant: ActuatedPlant):
+        self.plant = plant
+        self.nv = plant.nv
+        self.step = plant.actuators.step
+        chain, tree, link_ints, link_values, strips, actuators = plant._constants
+        rigid = rigid_tables(plant.plant.model)
+        self.tables = (
+            chain,
+            tree,
+            rigid.inertia,
+            rigid.armature,
+            rigid.gravity,
+            link_ints,
+            link_values,
+            strips,
+            actuators,
+        )
+        self.delay = exact_delays(plant.actuators)
+
+    def delay_line(self, initial: np.ndarray | None = None) -> ExactDelayLine:
+        """A fresh dead-time FIFO holding the command ``initial`` [V] (default 0), shape (nv,)."""
+        if initial is None:
+            return ExactDelayLine(self.delay, np.zeros(self.nv))
+        return ExactDelayLine(self.delay, validate.vector("initial", initial, self.nv))
+
+    def derivative(self, t: float, y: np.ndarray, command: np.ndarray) -> np.ndarray:
+        """ẏ = [q̇, q̈, ẋ_act], shape (3 nv,), as :meth:`ActuatedPlant.derivative` (not validated).
+
+        Args:
+            t: Time [s] (for the current).
+            y: State, float64 array of shape (3 nv,).
+            command: Delayed command U(t − T_d) [V], float64 array of shape (nv,).
+        """
+        current = self.plant.plant.water.current.velocity(t)
+        return plant_kernels.state_derivative(*self.tables, y, command, current)
+
+    def current_table(self, t0: float, substeps: int) -> np.ndarray:
+        """World current velocity [m/s] at t0 + r h/2, r = 0 … 2·substeps: (2·substeps + 1, 3)."""
+        current = self.plant.plant.water.current
+        half = 0.5 * self.step
+        return np.array([current.velocity(t0 + r * half) for r in range(2 * substeps + 1)])
+
+    def advance(
+        self,
+        y: np.ndarray,
+        command: np.ndarray,
+        delay_line: ExactDelayLine,
+        currents: np.ndarray,
+        substeps: int,
+    ) -> SampleResult:
+        """Advance ``y`` in place over one controller sample (not validated: the loop's hot path).
+
+        Args:
+            y: State [q, q̇, x_act], float64 array of shape (3 nv,), advanced in place.
+            command: Held command U [V] (signed, joint order), float64 array of shape (nv,).
+            delay_line: The dead-time FIFO, pushed once per plant step.
+            currents: :meth:`current_table` of the sample's start time.
+            substeps: Plant steps in the sample.
+        """
+        delayed = np.empty(self.nv)
+        rate = np.empty(3 * self.nv)
+        torque = np.empty(self.nv)
+        status, steps, delay_line.head = advance_kernels.advance_sample(
+            *self.tables,
+            y,
+            command,
+            delay_line.buffer,
+            delay_line.head,
+            delay_line.delay,
+            currents,
+            self.step,
+            substeps,
+            delayed,
+            rate,
+            torque,
+        )
+        return SampleResult(status, steps, delayed, rate, torque)

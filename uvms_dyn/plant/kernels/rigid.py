@@ -1,0 +1,184 @@
+"""Rigid-body terms of a tree of 1-DOF joints: M_RB, C q̇ + g, g and inverse dynamics.
+
+The terms are the sums that CRBA and RNEA evaluate, written with the LOCAL joint
+Jacobians J_j and bias accelerations J̇_j q̇ that
+:func:`~uvms_dyn.plant.kernels.kinematics.chain_kinematics` already computes for the
+hydrodynamics (so the plant makes one kinematic pass)::
+
+    M_RB = Σ_j J_jᵀ I_j J_j + diag(armature)
+    τ    = Σ_j J_jᵀ [I_j a_j + ν_j ×* (I_j ν_j)] + armature ∘ q̈,
+    a_j  = J_j q̈ + J̇_j q̇ − [R_jᵀ g; 0]
+
+with I_j the spatial inertia of joint j's body about the joint origin (LOCAL
+frame), ν_j = J_j q̇ its twist, R_j its world rotation and g the gravity vector
+(the base accelerating by −g is RNEA's gravity). The first sum is the mass matrix
+CRBA accumulates through composite inertias; the second is RNEA's forward-pass
+wrench per body, projected onto the joints by the Jacobians instead of its
+backward pass. Only the columns of a joint's support (itself and its ancestors)
+are non-zero in J_j, and only those are visited.
+
+Layouts: ``chain``, ``tree`` as in :mod:`uvms_dyn.plant.kernels`; ``inertia`` float
+(n, 36): I_j row-major in [v; ω] order (:func:`uvms_dyn.plant.rigid.rigid_tables`);
+``armature`` float (nv,); ``gravity`` float (3,) [m/s²] in the world frame.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from uvms_dyn.plant.kernels.kinematics import chain_kinematics
+from uvms_dyn.plant.kernels.spatial import add_force_cross
+
+
+@njit(cache=True)
+def supports(tree, nv):
+    """Velocity indices of each joint and its ancestors: (support (n, nv), count (n,)), int64.
+
+    Row j holds the columns that can be non-zero in J_j, the first ``count[j]`` entries.
+    """
+    n = tree.shape[0]
+    support = np.zeros((n, nv), dtype=np.int64)
+    count = np.zeros(n, dtype=np.int64)
+    for j in range(n):
+        joint = j
+        while joint >= 0:
+            support[j, count[j]] = tree[joint, 1]
+            count[j] += 1
+            joint = tree[joint, 0]
+    return support, count
+
+
+@njit(cache=True)
+def subtract_gravity_into(rotation, gravity, accel):
+    """Add −[R_jᵀ g; 0] to each joint's LOCAL acceleration ``accel``, shape (n, 6)."""
+    for j in range(accel.shape[0]):
+        for r in range(3):
+            accel[j, r] -= (
+                rotation[j, 0, r] * gravity[0]
+                + rotation[j, 1, r] * gravity[1]
+                + rotation[j, 2, r] * gravity[2]
+            )
+
+
+@njit(cache=True)
+def body_wrenches_into(inertia, accel, twist, momentum, out):
+    """Write f_j = I_j a_j + ν_j ×* (I_j ν_j) [N, N m] per joint body into ``out``, (n, 6).
+
+    ``momentum`` is scratch space, shape (6,).
+    """
+    for j in range(accel.shape[0]):
+        for r in range(6):
+            s_a = 0.0
+            s_h = 0.0
+            for c in range(6):
+                m = inertia[j, 6 * r + c]
+                s_a += m * accel[j, c]
+                s_h += m * twist[j, c]
+            out[j, r] = s_a
+            momentum[r] = s_h
+        add_force_cross(twist[j], momentum, out[j])
+
+
+@njit(cache=True)
+def project_into(support, count, jacobian, wrench, out):
+    """Add Σ_j J_jᵀ w_j to ``out``, shape (nv,), for wrenches ``wrench``, shape (n, 6)."""
+    for j in range(wrench.shape[0]):
+        jac = jacobian[j]
+        for ia in range(count[j]):
+            a = support[j, ia]
+            s = 0.0
+            for k in range(6):
+                s += jac[k, a] * wrench[j, k]
+            out[a] += s
+
+
+@njit(cache=True)
+def congruence_into(support, count, jacobian, inertia, product, out):
+    """Add Σ_j J_jᵀ I_j J_j to ``out``, shape (nv, nv), both triangles; ``inertia`` (n, 36).
+
+    ``product`` is scratch space, shape (6, nv).
+    """
+    for j in range(inertia.shape[0]):
+        jac = jacobian[j]
+        for r in range(6):
+            for ic in range(count[j]):
+                c = support[j, ic]
+                s = 0.0
+                for k in range(6):
+                    s += inertia[j, 6 * r + k] * jac[k, c]
+                product[r, c] = s
+        for ia in range(count[j]):
+            a = support[j, ia]
+            for ic in range(ia, count[j]):
+                c = support[j, ic]
+                s = 0.0
+                for k in range(6):
+                    s += jac[k, a] * product[k, c]
+                out[a, c] += s
+                if c != a:
+                    out[c, a] += s
+
+
+@njit(cache=True)
+def mass_matrix(chain, tree, inertia, armature, q):
+    """M_RB(q) [kg m² | kg], shape (nv, nv), symmetric (both triangles), as ``pin.crba``."""
+    nv = q.shape[0]
+    _, _, _, _, jacobian = chain_kinematics(chain, tree, q, np.zeros(nv), nv)
+    support, count = supports(tree, nv)
+    out = np.zeros((nv, nv))
+    congruence_into(support, count, jacobian, inertia, np.empty((6, nv)), out)
+    for a in range(nv):
+        out[a, a] += armature[a]
+    return out
+
+
+@njit(cache=True)
+def inverse_dynamics(chain, tree, inertia, armature, gravity, q, v, qdd):
+    """τ = M_RB q̈ + C q̇ + g [N m | N], shape (nv,), as ``pin.rnea``.
+
+    Args:
+        chain: Joint placements and axes, shape (n, 16).
+        tree: Parent and velocity index per joint, shape (n, 2).
+        inertia: Spatial inertia per joint body, shape (n, 36).
+        armature: Rotor inertia on each joint's diagonal [kg m² | kg], shape (nv,).
+        gravity: World gravity vector [m/s²], shape (3,).
+        q: Joint positions [rad | m], shape (nv,).
+        v: Joint velocities [rad/s | m/s], shape (nv,).
+        qdd: Joint accelerations [rad/s² | m/s²], shape (nv,).
+    """
+    nv = q.shape[0]
+    rotation, _, twist, accel, jacobian = chain_kinematics(chain, tree, q, v, nv)
+    support, count = supports(tree, nv)
+    for j in range(accel.shape[0]):
+        for r in range(6):
+            s = 0.0
+            for ic in range(count[j]):
+                s += jacobian[j, r, support[j, ic]] * qdd[support[j, ic]]
+            accel[j, r] += s
+    subtract_gravity_into(rotation, gravity, accel)
+    wrench = np.empty((accel.shape[0], 6))
+    body_wrenches_into(inertia, accel, twist, np.empty(6), wrench)
+    out = armature * qdd
+    project_into(support, count, jacobian, wrench, out)
+    return out
+
+
+@njit(cache=True)
+def nonlinear_effects(chain, tree, inertia, gravity, q, v):
+    """C(q, q̇) q̇ + g(q) [N m | N], shape (nv,), as ``pin.nonLinearEffects``."""
+    nv = q.shape[0]
+    rotation, _, twist, accel, jacobian = chain_kinematics(chain, tree, q, v, nv)
+    subtract_gravity_into(rotation, gravity, accel)
+    wrench = np.empty((accel.shape[0], 6))
+    body_wrenches_into(inertia, accel, twist, np.empty(6), wrench)
+    support, count = supports(tree, nv)
+    out = np.zeros(nv)
+    project_into(support, count, jacobian, wrench, out)
+    return out
+
+
+@njit(cache=True)
+def generalized_gravity(chain, tree, inertia, gravity, q):
+    """g(q) [N m | N], shape (nv,), as ``pin.computeGeneralizedGravity``."""
+    return nonlinear_effects(chain, tree, inertia, gravity, q, np.zeros(q.shape[0]))
