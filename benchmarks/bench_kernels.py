@@ -53,7 +53,7 @@ from uvms_dyn.plant.kernels.rigid import (
     project_into,
     subtract_gravity_into,
 )
-from uvms_dyn.plant.water import ConstantCurrent, Water
+from uvms_dyn.plant.water import ConstantCurrent
 
 STEP = 1.25e-3  # plant step [s]
 PERIOD = 10e-3  # controller sample [s]
@@ -215,7 +215,7 @@ def _cholesky_loop(count, matrix, rhs):
 
 def setup() -> tuple[ActuatedPlant, CompiledPlant, np.ndarray, np.ndarray]:
     arm = load_arm()
-    water = Water.from_arm(arm, current=ConstantCurrent([0.2, -0.1, 0.0]))
+    water = arm.water.replace(current=ConstantCurrent([0.2, -0.1, 0.0]))
     plant = ActuatedPlant(Plant(arm, water), ActuatorBank(arm, STEP, "valve"))
     compiled = CompiledPlant(plant)
     rng = np.random.default_rng(0)

@@ -20,7 +20,6 @@ from uvms_dyn.plant.kernels import rigid
 from uvms_dyn.plant.kernels.advance import STATUS_NON_FINITE, STATUS_OK
 from uvms_dyn.plant.kernels.kinematics import chain_kinematics
 from uvms_dyn.plant.rigid import rigid_tables
-from uvms_dyn.plant.water import Water
 
 STATES = 50
 TOLERANCE = 1e-12
@@ -152,7 +151,7 @@ def test_dry_arm_acceleration_matches_aba(name):
 def test_compiled_derivative_matches_actuated_plant(name, model):
     arm = arm_by_name(name)
     plant = ActuatedPlant(
-        Plant(arm, Water.from_arm(arm, current=CURRENT)), ActuatorBank(arm, 1e-3, model)
+        Plant(arm, arm.water.replace(current=CURRENT)), ActuatorBank(arm, 1e-3, model)
     )
     compiled = CompiledPlant(plant)
     rng = np.random.default_rng(15)
@@ -166,7 +165,7 @@ def test_compiled_derivative_matches_actuated_plant(name, model):
 
 def test_compiled_acceleration_matches_plant_with_current():
     arm = arm_by_name("uvms_arm")
-    plant = Plant(arm, Water.from_arm(arm, current=CURRENT))
+    plant = Plant(arm, arm.water.replace(current=CURRENT))
     compiled = CompiledPlant(ActuatedPlant(plant, ActuatorBank(arm, 1e-3)))
     chain, tree, inertia, armature, gravity, ints, values, strips, _ = compiled.tables
     rng = np.random.default_rng(16)
