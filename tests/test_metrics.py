@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import control
 import numpy as np
 import pytest
@@ -185,6 +187,12 @@ def test_reduced_by_zero_comparison_is_nan():
     assert np.isnan(metrics.reduced_by([1.0], [0.0])[0])
 
 
+EVEN_T = np.arange(0.0, 5.0, 0.5)
+EVEN_Y = np.column_stack([np.sin(EVEN_T), np.cos(EVEN_T)])
+UNEVEN_T = np.array([0.0, 1.0, 3.0, 4.0])
+UNEVEN_Y = np.zeros((4, 1))
+
+
 @pytest.mark.parametrize(
     ("call", "fragment"),
     [
@@ -202,8 +210,228 @@ def test_reduced_by_zero_comparison_is_nan():
             ),
             "uniformly",
         ),
+        (lambda: metrics.reversal_dwell(UNEVEN_T, UNEVEN_Y, UNEVEN_Y), "uniformly"),
+        (lambda: metrics.reversal_dwell(EVEN_T, EVEN_Y, EVEN_Y, smoothing=-1.0), "smoothing"),
+        (lambda: metrics.reversal_dwell(EVEN_T, EVEN_Y, EVEN_Y, smoothing=10.0), "smoothing"),
+        (lambda: metrics.reversal_dwell(EVEN_T, EVEN_Y, EVEN_Y, hysteresis=-0.1), "hysteresis"),
+        (lambda: metrics.reversal_dwell(EVEN_T, EVEN_Y, EVEN_Y[:, :1]), "eta_des"),
+        (lambda: metrics.crossing_delay(EVEN_T, EVEN_Y, EVEN_Y, level=[0.0]), "level"),
+        (lambda: metrics.crossing_delay(EVEN_T, EVEN_Y, EVEN_Y, hysteresis=np.nan), "hysteresis"),
+        (lambda: metrics.crossing_delay(EVEN_T[:-1], EVEN_Y, EVEN_Y), "eta"),
+        (lambda: metrics.onset_delay(EVEN_T, EVEN_Y, EVEN_Y, threshold=0.0), "threshold"),
+        (lambda: metrics.level_crossings(EVEN_T, EVEN_Y, 0.0, 0.1), "y:"),
+        (lambda: metrics.level_crossings(EVEN_T, EVEN_Y[:, 0], np.nan, 0.1), "level"),
+        (lambda: metrics.reversals(EVEN_T, EVEN_Y[:, 0] * np.nan), "NaN"),
     ],
 )
 def test_bad_input_is_an_input_error(call, fragment):
     with pytest.raises(InputError, match=fragment):
         call()
+
+
+# --------------------------------------------------------------------------- event-based lags
+
+PERIOD = 100.0
+OMEGA = 2.0 * np.pi / PERIOD
+AMPLITUDE = np.array([50.0, 30.0, 50.0, 30.0])  # eq. 32
+OFFSET = np.array([90.0, 90.0, 120.0, 150.0])
+
+
+def eq32(t: np.ndarray) -> np.ndarray:
+    """The reference of eq. 32 [deg], shape (N, 4)."""
+    return OFFSET + AMPLITUDE * np.sin(OMEGA * t)[:, None]
+
+
+def delayed(t: np.ndarray, tau: float) -> np.ndarray:
+    """eq. 32 delayed by tau [s], at rest at the offset until tau [deg], shape (N, 4)."""
+    return eq32(np.maximum(t - tau, 0.0))
+
+
+def held_at_reversals(t: np.ndarray, dwell: float) -> np.ndarray:
+    """eq. 32 tracked exactly except for a hold of ``dwell`` [s] at each reversal, then a jump.
+
+    The reversals of eq. 32 are at t_r = T/4 + kT/2; the follower holds η_d(t_r) on
+    [t_r, t_r + dwell) and is back on η_d from t_r + dwell on.
+    """
+    eta = eq32(t)
+    for k in range(int(np.floor(t[-1] / (PERIOD / 2.0))) + 1):
+        turn = PERIOD / 4.0 + k * PERIOD / 2.0
+        held = (t >= turn) & (t < turn + dwell)
+        eta[held] = eq32(np.array([turn]))[0]
+    return eta
+
+
+def sine_fit_lag_of_hold(dwell: float) -> float:
+    """Sine-fit lag [s] of :func:`held_at_reversals` over whole periods, in closed form.
+
+    The error e = η_d − η is A(cos θ − 1) on each hold after a maximum (θ = ω(t − t_r),
+    0 ≤ θ ≤ δ = ω·dwell) and its mirror after each minimum, so the fundamental of η is
+    (A − a_e) sin ωt − b_e cos ωt with a_e = (2A/π)(δ/2 + sin 2δ/4 − sin δ) and
+    b_e = (2A/π)(1 − cos δ − sin²δ/2); its lag is atan2(b_e, A − a_e)/ω for every A.
+    """
+    delta = OMEGA * dwell
+    a_e = 2.0 / np.pi * (delta / 2.0 + np.sin(2.0 * delta) / 4.0 - np.sin(delta))
+    b_e = 2.0 / np.pi * (1.0 - np.cos(delta) - np.sin(delta) ** 2 / 2.0)
+    return float(np.arctan2(b_e, 1.0 - a_e) / OMEGA)
+
+
+WINDOW_T = np.arange(100.0, 300.0 + 0.005, 0.01)  # the paper_sine window, T_s = 10 ms
+"""Two whole periods: reversals at 125, 175, 225, 275 s, crossings at 150, 200, 250 s."""
+
+
+@pytest.mark.parametrize("tau", [0.0, 3.0, 4.37])
+def test_every_lag_of_a_pure_delay_is_the_delay(tau):
+    t = WINDOW_T
+    eta, eta_des = delayed(t, tau), eq32(t)
+    np.testing.assert_allclose(metrics.lag_time(t, eta, eta_des, PERIOD), tau, atol=1e-9)
+    np.testing.assert_allclose(metrics.lag_time_xcorr(t, eta, eta_des, PERIOD), tau, atol=2e-3)
+    dwell = metrics.reversal_dwell(t, eta, eta_des)
+    np.testing.assert_allclose(dwell.mean, tau, atol=1e-4)
+    np.testing.assert_allclose(dwell.median, tau, atol=1e-4)
+    np.testing.assert_array_equal(dwell.count, 4)
+    crossing = metrics.crossing_delay(t, eta, eta_des, OFFSET)
+    np.testing.assert_allclose(crossing.mean, tau, atol=1e-6)
+    np.testing.assert_array_equal(crossing.count, 3)
+    # The largest error of a pure delay, the relation the paper's Table 4 contradicts.
+    np.testing.assert_allclose(
+        metrics.mate(eta_des - eta), 2.0 * AMPLITUDE * np.sin(np.pi * tau / PERIOD), rtol=1e-6
+    )
+
+
+@pytest.mark.parametrize("tau", [0.5, 3.0])
+def test_onset_delay_of_a_delayed_start_is_the_delay(tau):
+    t = np.arange(0.0, 20.0, 0.01)
+    np.testing.assert_allclose(metrics.onset_delay(t, delayed(t, tau), eq32(t)), tau, atol=1e-6)
+
+
+@pytest.mark.parametrize("dwell", [3.0, 4.4])
+def test_a_hold_at_each_reversal_is_a_dwell_without_phase_delay(dwell):
+    t, step = WINDOW_T, 0.01
+    eta, eta_des = held_at_reversals(t, dwell), eq32(t)
+    # The central difference (smoothing 0) sees the jump one sample early, and the last held
+    # sample is one before t_r + dwell: within two samples of the dwell.
+    sharp = metrics.reversal_dwell(t, eta, eta_des, smoothing=0.0)
+    np.testing.assert_allclose(sharp.mean, dwell, atol=2.0 * step)
+    # A centred window of length w sees the jump w/2 early.
+    smooth = metrics.reversal_dwell(t, eta, eta_des)
+    expected = dwell - metrics.REVERSAL_SMOOTHING / 2.0
+    np.testing.assert_allclose(smooth.mean, expected, atol=2.0 * step)
+    np.testing.assert_array_equal(smooth.count, 4)
+    # Mid-swing the follower is on the reference: no crossing delay.
+    np.testing.assert_allclose(metrics.crossing_delay(t, eta, eta_des, OFFSET).mean, 0.0, atol=1e-9)
+    # The sine fit barely sees the holds; the discrete fit differs from the integral by O(T_s).
+    np.testing.assert_allclose(
+        metrics.lag_time(t, eta, eta_des, PERIOD), sine_fit_lag_of_hold(dwell), atol=1e-4
+    )
+    assert sine_fit_lag_of_hold(dwell) < 0.01
+
+
+def noisy_and_quantised(eta: np.ndarray, seed: int, noise: float, quantum: float) -> np.ndarray:
+    """η plus seeded white noise of SD ``noise`` [deg], rounded to multiples of ``quantum``."""
+    rng = np.random.default_rng(seed)
+    return quantum * np.round((eta + rng.normal(0.0, noise, eta.shape)) / quantum)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_lags_of_a_pure_delay_are_robust_to_noise_and_quantisation(seed):
+    t, tau = WINDOW_T, 3.0
+    eta = noisy_and_quantised(delayed(t, tau), seed, noise=0.05, quantum=0.05)
+    eta_des = eq32(t)
+    dwell = metrics.reversal_dwell(t, eta, eta_des)
+    np.testing.assert_array_equal(dwell.count, 4)  # no reversal added or lost
+    np.testing.assert_allclose(dwell.mean, tau, atol=0.15)
+    crossing = metrics.crossing_delay(t, eta, eta_des, OFFSET)
+    np.testing.assert_array_equal(crossing.count, 3)
+    np.testing.assert_allclose(crossing.mean, tau, atol=0.05)
+    np.testing.assert_allclose(metrics.lag_time(t, eta, eta_des, PERIOD), tau, atol=0.01)
+    np.testing.assert_allclose(metrics.lag_time_xcorr(t, eta, eta_des, PERIOD), tau, atol=0.02)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_dwell_of_a_hold_is_robust_to_noise_and_quantisation(seed):
+    t, dwell = WINDOW_T, 3.0
+    eta = noisy_and_quantised(held_at_reversals(t, dwell), seed, noise=0.05, quantum=0.05)
+    result = metrics.reversal_dwell(t, eta, eq32(t))
+    np.testing.assert_array_equal(result.count, 4)
+    # On a noisy hold the rate's last zero crossing wanders by up to about half a window.
+    expected = dwell - metrics.REVERSAL_SMOOTHING / 2.0
+    np.testing.assert_allclose(result.median, expected, atol=0.4)
+    np.testing.assert_allclose(metrics.crossing_delay(t, eta, eq32(t), OFFSET).mean, 0.0, atol=0.05)
+
+
+def test_a_window_longer_than_a_quantised_flat_top_times_the_extremum():
+    t, tau, quantum = WINDOW_T, 3.0, 0.1
+    eta = quantum * np.round(delayed(t, tau) / quantum)
+    # Flat tops last up to 2·sqrt(2q/(Aω²)) = 2.0 s (A = 50°) and 2.6 s (A = 30°).
+    result = metrics.reversal_dwell(t, eta, eq32(t), smoothing=3.0)
+    np.testing.assert_allclose(result.mean, tau, atol=0.02)
+
+
+def test_lags_are_nan_where_the_window_holds_no_event():
+    t = np.arange(100.0, 300.0, 0.01)
+    eta, eta_des = delayed(t, 3.0), eq32(t)
+    # [100, 120] s: η_d rises from the offset towards its maximum at 125 s.
+    result = metrics.tracking_metrics(t, eta, eta_des, PERIOD, 100.0, 120.0, level=OFFSET)
+    for delays in (result.reversal_dwell, result.crossing_delay):
+        assert np.all(np.isnan(delays.mean)) and np.all(np.isnan(delays.median))
+        np.testing.assert_array_equal(delays.count, 0)
+    # A joint that never moves has no reversal to pair with η_d's.
+    still = np.full_like(eta, 100.0)
+    assert np.all(np.isnan(metrics.reversal_dwell(t, still, eta_des).mean))
+    assert np.all(np.isnan(metrics.onset_delay(t, still, eta_des)))
+
+
+def test_level_crossings_hysteresis_and_timing():
+    t = np.arange(0.0, 10.0, 0.1)
+    # Up through 0 at 2.5 s; a wiggle inside the band at 4.0-4.4 s; down through 0 at
+    # 6.05 s; resting on the level over 8.0-8.2 s, then up.
+    corners = [0, 2, 3, 3.9, 4.0, 4.4, 4.5, 5.5, 6.0, 6.1, 7.0, 7.9, 8.0, 8.2, 8.3, 10]
+    values = [-2, -2, 2, 2, 0.3, 0.3, 2, 2, 0.1, -0.1, -2, -2, 0, 0, 1, 1]
+    y = np.interp(t, corners, values)
+    y[40:45] = [0.3, -0.3, 0.3, -0.3, 0.3]
+    events = metrics.level_crossings(t, y, 0.0, 0.5)
+    np.testing.assert_array_equal(events.directions, [1, -1, 1])
+    np.testing.assert_allclose(events.times, [2.5, 6.05, 8.2], atol=1e-9)
+    # Without a band every wiggle counts.
+    assert metrics.level_crossings(t, y, 0.0, 0.0).times.size == 7
+
+
+def test_reversals_of_a_triangle_wave_are_its_corners():
+    t = np.arange(0.0, 40.0, 0.01)
+    y = 10.0 * np.abs(((t - 5.0) / 10.0) % 2.0 - 1.0)  # maxima at 5, 25 s, minima at 15, 35 s
+    events = metrics.reversals(t, y, smoothing=0.5, hysteresis=1.0)
+    np.testing.assert_array_equal(events.directions, [-1, 1, -1, 1])
+    np.testing.assert_allclose(events.times, [5.0, 15.0, 25.0, 35.0], atol=1e-9)
+
+
+def test_paired_delays_pair_same_directions_within_half_the_spacing():
+    reference = metrics.Events(np.array([10.0, 20.0, 30.0]), np.array([1, -1, 1]))
+    response = metrics.Events(np.array([12.0, 16.0, 26.0, 41.0]), np.array([1, -1, -1, 1]))
+    # 10 → 12 (+2); 20 → 16 (−4; 26 is +6, farther); 30 → 41 is beyond 5 s: left out.
+    np.testing.assert_allclose(metrics.paired_delays(reference, response), [2.0, -4.0])
+
+
+def test_run_metrics_adds_the_event_lags_beside_the_unchanged_keys():
+    t = np.arange(0.0, 300.0 + 0.005, 0.01)
+    eta, eta_des = delayed(t, 3.0), eq32(t)
+    n = eta.shape[1]
+    reference = SimpleNamespace(period=PERIOD, offset=OFFSET)
+    scenario = SimpleNamespace(
+        kind="sine", controlled=("a", "b", "c", "d"), control_period=0.01,
+        window=(100.0, 300.0), reference=reference,
+    )  # fmt: skip
+    arrays = {
+        "t": t, "eta": eta, "eta_des": eta_des, "eta_ddot": np.zeros((t.size, n)),
+        "U": np.sin(t)[:, None] * np.ones(n), "H_hat": np.full((t.size, n), np.nan),
+    }  # fmt: skip
+    out = metrics.run_metrics(scenario, arrays)
+    window = (t >= 100.0 - 1e-9) & (t <= 300.0 + 1e-9)
+    error = eta_des[window] - eta[window]
+    np.testing.assert_allclose(out["mate_deg"], metrics.mate(error), rtol=0, atol=0)
+    np.testing.assert_allclose(out["sde_deg"], metrics.sde(error), rtol=0, atol=0)
+    lag = metrics.lag_time(t[window], eta[window], eta_des[window], PERIOD)
+    np.testing.assert_allclose(out["lag_time_s"], lag, rtol=0, atol=0)
+    for key in ("reversal_dwell_s", "reversal_dwell_median_s", "crossing_delay_s",
+                "crossing_delay_median_s", "onset_delay_s"):  # fmt: skip
+        np.testing.assert_allclose(out[key], 3.0, atol=1e-4, err_msg=key)
+    assert out["reversal_count"] == [4] * n and out["crossing_count"] == [3] * n

@@ -1,20 +1,29 @@
-"""The paper's evaluation metrics as pure functions (shared/specs/controllers.md §4).
+"""The paper's evaluation metrics as pure functions (formulas and windows in docs/metrics.md).
 
 Every function takes sampled signals in paper units — time ``t`` [s], shape
 (N,); joint angles [deg] or voltages [V], shape (N, n) with one column per
 controlled joint — and returns one value per joint, shape (n,). Signals are
 sampled at the controller period T_s; ``t`` must be strictly increasing.
 
-Formulas (the paper states none; these are the spec's recommendations):
+Formulas (the paper states none; these are the project's readings):
 
 * Overshoot [deg]: OS = max(0, max_t (η(t) − η_f)·sgn(η_f − η_0)), in degrees, not %.
 * Steady-state error [deg]: mean of |η_f − η(t)| over the last ``window`` seconds
   (default 5 s); :func:`steady_state_offset` gives |η_f − mean η| over the same window.
 * Tracking, with e_k = η_d,k − η_k over a window W: MATE = max |e_k|; SDE = std(e_k)
   (a standard deviation, not an RMS); RMSE = sqrt(mean e_k²).
-* Motion lag time [s]: least-squares fit y ≈ a sin ωt + b cos ωt + c of η and of η_d,
-  phase φ = atan2(b, a), lag = wrap(φ_d − φ_η)/ω. Check: the cross-correlation peak
-  over τ ∈ [0, T/4] with parabolic refinement (:func:`lag_time_xcorr`).
+* Motion lag time [s], four readings:
+
+  - sine fit (primary): least-squares fit y ≈ a sin ωt + b cos ωt + c of η and of η_d,
+    phase φ = atan2(b, a), lag = wrap(φ_d − φ_η)/ω;
+  - cross-correlation (:func:`lag_time_xcorr`): the correlation peak over τ ∈ [0, T/4]
+    with parabolic refinement;
+  - reversal dwell (:func:`reversal_dwell`): from each reversal of η_d to the joint's own
+    reversal, where its smoothed rate changes sign (:func:`reversals`);
+  - crossing delay (:func:`crossing_delay`): from each crossing of a level (the offset)
+    by η_d to the joint's crossing in the same direction (:func:`level_crossings`);
+
+  and the onset delay (:func:`onset_delay`) at the start of the motion.
 * Control voltage [V]: SD = std(U_k); SDDCV = std(ΔU_k), ΔU_k = U_k − U_{k−1}, the
   per-sample difference (its value depends on T_s, which a report must state);
   :func:`sddcv_rate` gives std(ΔU_k/T_s) [V/s].
@@ -29,6 +38,7 @@ import numpy as np
 from scipy import signal
 
 from uvms_dyn.errors import InputError
+from uvms_dyn.validate import positive
 
 
 def _time(t: object) -> np.ndarray:
@@ -65,6 +75,32 @@ def _per_joint(name: str, value: object, n: int) -> np.ndarray:
     if not np.all(np.isfinite(array)):
         raise InputError(f"{name}: contains NaN or inf")
     return array
+
+
+def _angle_pair(eta: object, eta_des: object, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """Return (η, η_d) as (N, n) float arrays of the same shape, N = ``count``."""
+    actual = _samples("eta", eta, count)
+    desired = _samples("eta_des", eta_des, count)
+    if actual.shape != desired.shape:
+        raise InputError(f"eta_des: expected shape {actual.shape}, got shape {desired.shape}")
+    return actual, desired
+
+
+def _uniform_step(times: np.ndarray, purpose: str) -> float:
+    """Return the sample period [s] of uniformly sampled ``times``, else raise for ``purpose``."""
+    steps = np.diff(times)
+    dt = float(steps.mean())
+    if np.max(np.abs(steps - dt)) > 1e-6 * dt:
+        raise InputError(f"t: {purpose} needs uniformly sampled times")
+    return dt
+
+
+def _non_negative(name: str, value: float) -> float:
+    """Return ``value`` as a float after checking it is finite and >= 0."""
+    number = float(value)
+    if not np.isfinite(number) or number < 0.0:
+        raise InputError(f"{name}: expected a finite number >= 0, got {value!r}")
+    return number
 
 
 def window_mask(t: object, start: float | None = None, end: float | None = None) -> np.ndarray:
@@ -206,10 +242,7 @@ def lag_time_xcorr(t: object, eta: object, eta_des: object, period: float) -> np
         InputError: non-uniform sampling, or a window shorter than T/4 + 2 samples.
     """
     times = _time(t)
-    steps = np.diff(times)
-    dt = steps.mean()
-    if np.max(np.abs(steps - dt)) > 1e-6 * dt:
-        raise InputError("t: cross-correlation lag needs uniformly sampled times")
+    dt = _uniform_step(times, "cross-correlation lag")
     actual = _samples("eta", eta, times.size)
     desired = _samples("eta_des", eta_des, times.size)
     size = times.size
@@ -248,6 +281,373 @@ def lag_time_xcorr(t: object, eta: object, eta_des: object, period: float) -> np
     return lags
 
 
+# --------------------------------------------------------------------------- event timing
+
+REVERSAL_SMOOTHING = 1.0
+"""Default window of the Savitzky–Golay rate that times reversals [s]."""
+
+REVERSAL_HYSTERESIS = 1.0
+"""Default move back from an extreme that confirms a reversal [deg]."""
+
+CROSSING_HYSTERESIS = 0.5
+"""Default half-width of the hysteresis band around a crossed level [deg]."""
+
+ONSET_THRESHOLD = 0.5
+"""Default distance from the first sample that marks the start of a motion [deg]."""
+
+
+class Events(NamedTuple):
+    """Timed events of one signal (level crossings or reversals), each with its direction.
+
+    Attributes:
+        times: Event times [s], increasing, shape (m,).
+        directions: +1 where the signal turns or crosses upwards, −1 downwards, shape (m,);
+            consecutive events alternate.
+    """
+
+    times: np.ndarray
+    directions: np.ndarray
+
+
+class EventDelays(NamedTuple):
+    """Per-joint statistics of the delays from the reference's events to the joint's.
+
+    Attributes:
+        mean: Mean delay [s], shape (n,); NaN for a joint without a paired event.
+        median: Median delay [s], shape (n,); NaN likewise.
+        count: Number of paired events, shape (n,).
+    """
+
+    mean: np.ndarray
+    median: np.ndarray
+    count: np.ndarray
+
+
+def _leaving_times(
+    times: np.ndarray,
+    values: np.ndarray,
+    level: float,
+    confirmed: np.ndarray,
+    directions: np.ndarray,
+) -> np.ndarray:
+    """When ``values`` last left ``level`` towards each direction, at or before each index [s].
+
+    For direction +1 this is the last pair v_k ≤ level < v_{k+1} with k < ``confirmed``
+    (mirrored for −1), linearly interpolated; values within rounding of the level count
+    as on it, so a signal resting on the level is timed when it leaves. An event whose
+    signal never was on the old side is timed at its confirmation.
+    """
+    index = np.arange(values.size)
+    rounding = 1e-9 * np.max(np.abs(values - level))
+    last_not_above = np.maximum.accumulate(np.where(values <= level + rounding, index, -1))
+    last_not_below = np.maximum.accumulate(np.where(values >= level - rounding, index, -1))
+    before = np.where(directions > 0, last_not_above[confirmed], last_not_below[confirmed])
+    before = np.where((before < 0) | (before >= confirmed), confirmed - 1, before)
+    step = values[before + 1] - values[before]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        fraction = np.clip(np.nan_to_num((level - values[before]) / step, nan=1.0), 0.0, 1.0)
+    return times[before] + fraction * (times[before + 1] - times[before])
+
+
+def _crossings(times: np.ndarray, values: np.ndarray, level: float, band: float) -> Events:
+    """:func:`level_crossings` on validated arrays: times and values shape (N,)."""
+    index = np.arange(values.size)
+    marker = np.where(values > level + band, 1, np.where(values < level - band, -1, 0))
+    last_marked = np.maximum.accumulate(np.where(marker != 0, index, -1))
+    state = np.where(last_marked >= 0, marker[np.maximum(last_marked, 0)], 0)
+    confirmed = np.flatnonzero(state[1:] * state[:-1] < 0) + 1
+    directions = state[confirmed]
+    return Events(_leaving_times(times, values, level, confirmed, directions), directions)
+
+
+def level_crossings(t: object, y: object, level: float, hysteresis: float) -> Events:
+    """Crossings of ``level`` by one signal, confirmed by a hysteresis band (Schmitt trigger).
+
+    The signal is *above* once y > level + hysteresis and *below* once
+    y < level − hysteresis, and keeps its state inside the band; each change of
+    state is one event, timed when y last left the level before it (the pair
+    y_k ≤ level < y_{k+1} upwards, mirrored downwards, linearly interpolated).
+    Wiggles inside the band neither add events nor move them past the band, and
+    a signal resting on the level is timed when it leaves. The first state reached
+    is not an event.
+
+    Args:
+        t: Sample times [s], shape (N,).
+        y: Signal, shape (N,), any unit.
+        level: The level, in the unit of y.
+        hysteresis: Half-width of the band, >= 0, in the unit of y.
+
+    Returns:
+        The crossings, direction +1 upwards.
+    """
+    times = _time(t)
+    values = _samples("y", y, times.size)
+    if values.shape[1] != 1:
+        raise InputError(f"y: expected shape ({times.size},), got shape {np.shape(y)}")
+    if not np.isfinite(level):
+        raise InputError(f"level: expected a finite number, got {level!r}")
+    band = _non_negative("hysteresis", hysteresis)
+    return _crossings(times, values[:, 0], float(level), band)
+
+
+def smoothed_rate(t: object, y: object, smoothing: float = REVERSAL_SMOOTHING) -> np.ndarray:
+    """Rate of change by a centred Savitzky–Golay derivative [unit of y per s], shape (N, n).
+
+    A quadratic is fitted over a centred window of the odd number of samples
+    nearest ``smoothing``/T_s (at least 3, so ``smoothing`` = 0 gives the central
+    difference); the rate is its slope at the centre. The window is symmetric, so
+    the rate of a signal symmetric about an extremum vanishes exactly there. The
+    first and last half-windows take the fit of the first and last full window.
+
+    Args:
+        t: Uniformly sampled times [s], shape (N,).
+        y: Signal, shape (N, n) (or (N,)).
+        smoothing: Window length [s], >= 0.
+
+    Raises:
+        InputError: non-uniform sampling, or a window longer than the signal.
+    """
+    times = _time(t)
+    dt = _uniform_step(times, "the smoothed rate")
+    values = _samples("y", y, times.size)
+    length = max(3, 2 * round(_non_negative("smoothing", smoothing) / (2.0 * dt)) + 1)
+    if length > times.size:
+        raise InputError(
+            f"smoothing: a window of {smoothing:g} s ({length} samples) is longer than the "
+            f"signal ({times.size} samples)"
+        )
+    return signal.savgol_filter(values, length, 2, deriv=1, delta=dt, axis=0, mode="interp")
+
+
+def _turns(values: np.ndarray, band: float) -> tuple[np.ndarray, np.ndarray]:
+    """Where ``values`` has moved ``band`` back from its extreme since the previous turn.
+
+    Returns:
+        (confirmation indices, directions), +1 for a minimum (the signal turns upwards).
+        The first direction reached is not a turn.
+    """
+    confirmed: list[int] = []
+    directions: list[int] = []
+    direction, high, low = 0, values[0], values[0]
+    for k, value in enumerate(values):
+        high, low = max(high, value), min(low, value)
+        if direction >= 0 and value < high - band:
+            if direction > 0:
+                confirmed.append(k)
+                directions.append(-1)
+            direction, low = -1, value
+        elif direction <= 0 and value > low + band:
+            if direction < 0:
+                confirmed.append(k)
+                directions.append(1)
+            direction, high = 1, value
+    return np.array(confirmed, dtype=int), np.array(directions, dtype=int)
+
+
+def _reversal_events(
+    times: np.ndarray, values: np.ndarray, rate: np.ndarray, band: float
+) -> Events:
+    """:func:`reversals` on validated arrays: times, values and their rate, shape (N,)."""
+    confirmed, directions = _turns(values, band)
+    return Events(_leaving_times(times, rate, 0.0, confirmed, directions), directions)
+
+
+def reversals(
+    t: object,
+    y: object,
+    smoothing: float = REVERSAL_SMOOTHING,
+    hysteresis: float = REVERSAL_HYSTERESIS,
+) -> Events:
+    """Reversals of one signal, confirmed by a move back from the extreme and timed by its rate.
+
+    A reversal counts once the signal has moved ``hysteresis`` back from its
+    extreme since the previous reversal (a move that noise and quantisation well
+    below ``hysteresis`` cannot make), and is timed where the :func:`smoothed_rate`
+    last left zero towards the new direction before that. So a smooth extremum is
+    timed at the extremum, and a signal that holds still and then moves off is
+    timed when it moves off: up to half the smoothing window early for a sharp
+    start (the centred window sees it that soon), and a flat top of quantised
+    samples longer than the window counts as a hold. The first direction reached
+    is not a reversal.
+
+    Args:
+        t: Uniformly sampled times [s], shape (N,).
+        y: Signal [deg], shape (N,).
+        smoothing: Window of the rate [s], >= 0.
+        hysteresis: Move back from the extreme that confirms a reversal [deg], >= 0.
+
+    Returns:
+        The reversals, direction +1 at a minimum (the signal turns upwards), −1 at a maximum.
+    """
+    times = _time(t)
+    values = _samples("y", y, times.size)
+    if values.shape[1] != 1:
+        raise InputError(f"y: expected shape ({times.size},), got shape {np.shape(y)}")
+    band = _non_negative("hysteresis", hysteresis)
+    rate = smoothed_rate(times, values, smoothing)
+    return _reversal_events(times, values[:, 0], rate[:, 0], band)
+
+
+def paired_delays(reference: Events, response: Events) -> np.ndarray:
+    """Delay from each reference event to the nearest response event of the same direction [s].
+
+    A pair counts only within half the shortest spacing of consecutive reference
+    events (a quarter period for a sinusoid's reversals or crossings; no limit with
+    a single reference event), so each response event answers at most one
+    reference event; reference events without a partner are left out.
+
+    Args:
+        reference: Events of the desired signal.
+        response: Events of the joint.
+
+    Returns:
+        Delays [s], positive when the joint is late, shape (k,), k <= reference events.
+    """
+    limit = 0.5 * np.min(np.diff(reference.times)) if reference.times.size > 1 else np.inf
+    delays = []
+    for time, direction in zip(reference.times, reference.directions, strict=True):
+        candidates = response.times[response.directions == direction] - time
+        if candidates.size:
+            nearest = candidates[np.argmin(np.abs(candidates))]
+            if abs(nearest) <= limit:
+                delays.append(nearest)
+    return np.asarray(delays, dtype=float)
+
+
+def _delay_statistics(delays: list[np.ndarray]) -> EventDelays:
+    """Mean, median and count of each joint's delays; NaN where a joint has none."""
+    count = np.array([d.size for d in delays])
+    mean = np.array([d.mean() if d.size else np.nan for d in delays])
+    median = np.array([np.median(d) if d.size else np.nan for d in delays])
+    return EventDelays(mean, median, count)
+
+
+def reversal_dwell(
+    t: object,
+    eta: object,
+    eta_des: object,
+    smoothing: float = REVERSAL_SMOOTHING,
+    hysteresis: float = REVERSAL_HYSTERESIS,
+) -> EventDelays:
+    """Reversal dwell: from each reversal of η_d to the joint's own reversal [s].
+
+    Both signals' reversals are found by :func:`reversals` with the same settings,
+    and each of η_d's is paired with the joint's nearest reversal of the same kind
+    (:func:`paired_delays`). A pure delay τ gives τ; a joint that tracks but holds
+    still for d after each reversal gives d, less up to half the smoothing window
+    for a sharp start (see :func:`reversals`).
+
+    Args:
+        t: Uniformly sampled times [s], shape (N,).
+        eta: Joint angles [deg], shape (N, n).
+        eta_des: Desired angles [deg], shape (N, n).
+        smoothing: Window of the rate [s], >= 0.
+        hysteresis: Move back from the extreme that confirms a reversal [deg], >= 0.
+
+    Returns:
+        Statistics over η_d's reversals in the samples given; NaN for a joint where
+        η_d does not reverse, or where the joint has no reversal of the same kind
+        within a quarter period (for a sinusoid) of η_d's.
+    """
+    times = _time(t)
+    actual, desired = _angle_pair(eta, eta_des, times.size)
+    band = _non_negative("hysteresis", hysteresis)
+    actual_rate = smoothed_rate(times, actual, smoothing)
+    desired_rate = smoothed_rate(times, desired, smoothing)
+    delays = [
+        paired_delays(
+            _reversal_events(times, desired[:, joint], desired_rate[:, joint], band),
+            _reversal_events(times, actual[:, joint], actual_rate[:, joint], band),
+        )
+        for joint in range(actual.shape[1])
+    ]
+    return _delay_statistics(delays)
+
+
+def crossing_delay(
+    t: object,
+    eta: object,
+    eta_des: object,
+    level: object = None,
+    hysteresis: float = CROSSING_HYSTERESIS,
+) -> EventDelays:
+    """Crossing delay: from each crossing of a level by η_d to the joint's crossing [s].
+
+    Crossings are found by :func:`level_crossings` with the same level and band on
+    both signals, and each of η_d's is paired with the joint's nearest crossing in
+    the same direction (:func:`paired_delays`). For a sinusoid the level is its
+    offset, where the reference moves fastest, so a hold at the reversals does not
+    move the crossings; a pure delay τ gives τ.
+
+    Args:
+        t: Sample times [s], shape (N,).
+        eta: Joint angles [deg], shape (N, n).
+        eta_des: Desired angles [deg], shape (N, n).
+        level: Crossed level per joint [deg], shape (n,); None for the midrange
+            (max + min)/2 of η_d in the samples given (the offset over whole half periods).
+        hysteresis: Half-width of the band around the level [deg], >= 0.
+
+    Returns:
+        Statistics over η_d's crossings in the samples given; NaN for a joint where
+        η_d does not cross the band, or the joint has no crossing in the same
+        direction within a quarter period (for a sinusoid) of η_d's.
+    """
+    times = _time(t)
+    actual, desired = _angle_pair(eta, eta_des, times.size)
+    n = actual.shape[1]
+    if level is None:
+        levels = 0.5 * (desired.max(axis=0) + desired.min(axis=0))
+    else:
+        levels = _per_joint("level", level, n)
+    band = _non_negative("hysteresis", hysteresis)
+    delays = [
+        paired_delays(
+            _crossings(times, desired[:, joint], levels[joint], band),
+            _crossings(times, actual[:, joint], levels[joint], band),
+        )
+        for joint in range(n)
+    ]
+    return _delay_statistics(delays)
+
+
+def _departure_time(times: np.ndarray, values: np.ndarray, threshold: float) -> float:
+    """First time |y − y_0| reaches ``threshold`` (interpolated) [s]; NaN if it never does."""
+    distance = np.abs(values - values[0])
+    beyond = np.flatnonzero(distance >= threshold)
+    if not beyond.size:
+        return np.nan
+    k = beyond[0]
+    fraction = (threshold - distance[k - 1]) / (distance[k] - distance[k - 1])
+    return float(times[k - 1] + fraction * (times[k] - times[k - 1]))
+
+
+def onset_delay(
+    t: object, eta: object, eta_des: object, threshold: float = ONSET_THRESHOLD
+) -> np.ndarray:
+    """Onset delay: when the joint starts to move, less when η_d does [s], shape (n,).
+
+    Each signal starts to move when it first lies ``threshold`` away from its own
+    first sample. A pure delay τ of a reference that starts at the first sample
+    gives τ. NaN for a joint where either signal never moves that far.
+
+    Args:
+        t: Sample times [s], shape (N,), from the start of the motion.
+        eta: Joint angles [deg], shape (N, n).
+        eta_des: Desired angles [deg], shape (N, n).
+        threshold: Distance from the first sample [deg], > 0.
+    """
+    times = _time(t)
+    actual, desired = _angle_pair(eta, eta_des, times.size)
+    distance = positive("threshold", threshold)
+    return np.array(
+        [
+            _departure_time(times, actual[:, j], distance)
+            - _departure_time(times, desired[:, j], distance)
+            for j in range(actual.shape[1])
+        ]
+    )
+
+
 # --------------------------------------------------------------------------- control voltage
 
 
@@ -266,9 +666,7 @@ def sddcv(voltage: object) -> np.ndarray:
 
 def sddcv_rate(voltage: object, sample_period: float) -> np.ndarray:
     """SD of the voltage derivative std(ΔU_k/T_s) [V/s], shape (n,)."""
-    if not np.isfinite(sample_period) or sample_period <= 0.0:
-        raise InputError(f"sample_period: expected a finite number > 0, got {sample_period!r}")
-    return sddcv(voltage) / sample_period
+    return sddcv(voltage) / positive("sample_period", sample_period)
 
 
 def reduced_by(proposed: object, comparison: object) -> np.ndarray:
@@ -308,6 +706,11 @@ class TrackingMetrics(NamedTuple):
         rmse: [deg], shape (n,).
         lag_time: Sine-fit lag [s], shape (n,).
         lag_time_xcorr: Cross-correlation lag (check) [s], shape (n,).
+        reversal_dwell: From η_d's reversals to the joint's [s] (:func:`reversal_dwell`).
+        crossing_delay: From η_d's crossings of the offset to the joint's [s]
+            (:func:`crossing_delay`).
+        onset_delay: Delay of the start of the motion [s], shape (n,), over the whole
+            record rather than the window (:func:`onset_delay`).
     """
 
     mate: np.ndarray
@@ -315,6 +718,9 @@ class TrackingMetrics(NamedTuple):
     rmse: np.ndarray
     lag_time: np.ndarray
     lag_time_xcorr: np.ndarray
+    reversal_dwell: EventDelays
+    crossing_delay: EventDelays
+    onset_delay: np.ndarray
 
 
 class VoltageMetrics(NamedTuple):
@@ -351,25 +757,51 @@ def tracking_metrics(
     period: float,
     start: float | None = None,
     end: float | None = None,
+    level: object = None,
 ) -> TrackingMetrics:
     """All tracking metrics over the window [start, end] [s] of one run.
 
-    The cross-correlation lag is NaN when the window is not longer than a quarter period.
+    The lags use their functions' default settings. The cross-correlation lag is
+    NaN when the window is not longer than a quarter period, and the reversal dwell
+    when it is shorter than the rate's smoothing window. The onset delay is taken
+    from the first sample of the record, whatever the window.
+
+    Args:
+        t: Sample times [s], shape (N,).
+        eta: Joint angles [deg], shape (N, n).
+        eta_des: Desired angles [deg], shape (N, n).
+        period: Period T of the reference sinusoid [s].
+        start: Window start [s]; None for the first sample.
+        end: Window end [s]; None for the last sample.
+        level: Level of the crossing delay [deg], shape (n,), the sinusoid's offset;
+            None for the midrange of η_d in the window.
     """
     times = _time(t)
+    whole_actual, whole_desired = _angle_pair(eta, eta_des, times.size)
     mask = window_mask(times, start, end)
-    actual = _samples("eta", eta, times.size)[mask]
-    desired = _samples("eta_des", eta_des, times.size)[mask]
+    actual, desired, window_t = whole_actual[mask], whole_desired[mask], times[mask]
     error = desired - actual
-    window_t = times[mask]
-    long_enough = window_t[-1] - window_t[0] > period / 4.0 + 2.0 * (window_t[1] - window_t[0])
+    n = actual.shape[1]
+    span, step = window_t[-1] - window_t[0], window_t[1] - window_t[0]
     xcorr = (
         lag_time_xcorr(window_t, actual, desired, period)
-        if long_enough
-        else np.full(actual.shape[1], np.nan)
+        if span > period / 4.0 + 2.0 * step
+        else np.full(n, np.nan)
+    )
+    dwell = (
+        reversal_dwell(window_t, actual, desired)
+        if span >= REVERSAL_SMOOTHING + 2.0 * step
+        else _delay_statistics([np.empty(0)] * n)
     )
     return TrackingMetrics(
-        mate(error), sde(error), rmse(error), lag_time(window_t, actual, desired, period), xcorr
+        mate(error),
+        sde(error),
+        rmse(error),
+        lag_time(window_t, actual, desired, period),
+        xcorr,
+        dwell,
+        crossing_delay(window_t, actual, desired, level),
+        onset_delay(times, whole_actual, whole_desired),
     )
 
 
@@ -388,7 +820,9 @@ def run_metrics(scenario: Any, arrays: Mapping[str, np.ndarray]) -> dict[str, An
     """The paper metrics of one completed run, as plain JSON-ready data.
 
     Step scenarios give overshoot and steady-state error (Tables 2, 3); sine
-    scenarios give MATE, SDE, RMSE and the lag over ``scenario.window`` (Table 4).
+    scenarios give MATE, SDE, RMSE and the lags over ``scenario.window`` (Table 4):
+    sine fit, cross-correlation, reversal dwell and crossing delay of the offset
+    (mean, median and the number of events paired), and the onset delay of the run.
     Both give the control-voltage metrics over the window (Table 5) and, where
     the controller reports Ĥ, the RMS of Ĥ − H_true over the window.
 
@@ -417,8 +851,9 @@ def run_metrics(scenario: Any, arrays: Mapping[str, np.ndarray]) -> dict[str, An
             "steady_state_offset_deg": step.steady_state_offset.tolist(),
         }
     else:
+        reference = scenario.reference
         tracking = tracking_metrics(
-            t, arrays["eta"], arrays["eta_des"], scenario.reference.period, start, end
+            t, arrays["eta"], arrays["eta_des"], reference.period, start, end, reference.offset
         )
         out |= {
             "mate_deg": tracking.mate.tolist(),
@@ -426,6 +861,13 @@ def run_metrics(scenario: Any, arrays: Mapping[str, np.ndarray]) -> dict[str, An
             "rmse_deg": tracking.rmse.tolist(),
             "lag_time_s": tracking.lag_time.tolist(),
             "lag_time_xcorr_s": tracking.lag_time_xcorr.tolist(),
+            "reversal_dwell_s": tracking.reversal_dwell.mean.tolist(),
+            "reversal_dwell_median_s": tracking.reversal_dwell.median.tolist(),
+            "reversal_count": tracking.reversal_dwell.count.tolist(),
+            "crossing_delay_s": tracking.crossing_delay.mean.tolist(),
+            "crossing_delay_median_s": tracking.crossing_delay.median.tolist(),
+            "crossing_count": tracking.crossing_delay.count.tolist(),
+            "onset_delay_s": tracking.onset_delay.tolist(),
         }
     voltage = voltage_metrics(t, arrays["U"], start, end)
     out |= {
