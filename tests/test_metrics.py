@@ -7,6 +7,8 @@ from types import SimpleNamespace
 import control
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from uvms_dyn import metrics
 from uvms_dyn.errors import InputError
@@ -343,8 +345,8 @@ def test_lags_of_a_pure_delay_are_robust_to_noise_and_quantisation(seed):
     crossing = metrics.crossing_delay(t, eta, eta_des, OFFSET)
     np.testing.assert_array_equal(crossing.count, 3)
     np.testing.assert_allclose(crossing.mean, tau, atol=0.05)
-    np.testing.assert_allclose(metrics.lag_time(t, eta, eta_des, PERIOD), tau, atol=0.01)
-    np.testing.assert_allclose(metrics.lag_time_xcorr(t, eta, eta_des, PERIOD), tau, atol=0.02)
+    np.testing.assert_allclose(metrics.lag_time(t, eta, eta_des, PERIOD), tau, atol=2e-3)
+    np.testing.assert_allclose(metrics.lag_time_xcorr(t, eta, eta_des, PERIOD), tau, atol=3e-3)
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3])
@@ -379,6 +381,45 @@ def test_lags_are_nan_where_the_window_holds_no_event():
     still = np.full_like(eta, 100.0)
     assert np.all(np.isnan(metrics.reversal_dwell(t, still, eta_des).mean))
     assert np.all(np.isnan(metrics.onset_delay(t, still, eta_des)))
+
+
+@settings(max_examples=15, deadline=None)
+@given(
+    fraction=st.floats(0.0, 0.2),
+    amplitude=st.floats(5.0, 80.0),
+    period=st.floats(20.0, 100.0),
+)
+def test_event_lags_of_any_pure_delay_are_the_delay(fraction, amplitude, period):
+    """Any delay up to a fifth of a period (pairs are sought within a quarter period)."""
+    tau, omega = fraction * period, 2.0 * np.pi / period
+    t = np.arange(period, 3.0 * period, 0.01)  # two whole periods after one
+    eta_des = (100.0 + amplitude * np.sin(omega * t))[:, None]
+    eta = (100.0 + amplitude * np.sin(omega * (t - tau)))[:, None]
+    dwell = metrics.reversal_dwell(t, eta, eta_des)
+    np.testing.assert_allclose(dwell.mean, tau, atol=1e-3)
+    assert dwell.count[0] >= 3
+    crossing = metrics.crossing_delay(t, eta, eta_des, [100.0])
+    np.testing.assert_allclose(crossing.mean, tau, atol=1e-3)
+    assert crossing.count[0] >= 2
+
+
+def test_smoothed_rate_of_a_sine_is_its_least_squares_slope():
+    t = np.arange(0.0, 50.0, 0.01)
+    omega = np.array([0.3, 2.0])
+    y = np.array([30.0, 5.0]) * np.sin(omega * t[:, None])
+    derivative = np.array([30.0, 5.0]) * omega * np.cos(omega * t[:, None])
+    # A 1 s window holds the 101 samples s_i = −0.5 … 0.5 s; the least-squares slope of
+    # sin ω(t + s_i) over them is ω cos ωt · Σ s_i sin(ω s_i) / (ω Σ s_i²).
+    offsets = np.arange(-50, 51) * 0.01
+    factor = (offsets @ np.sin(np.outer(offsets, omega))) / (omega * (offsets @ offsets))
+    inner = slice(50, -50)  # away from the first and last half windows
+    rate = metrics.smoothed_rate(t, y, smoothing=1.0)
+    np.testing.assert_allclose(rate[inner], (factor * derivative)[inner], rtol=0, atol=1e-9)
+    assert np.max(np.abs(rate - derivative)[inner, 1]) > 0.5  # the window is felt at ω = 2
+    # The central difference: ω cos ωt · sin(ωΔt)/(ωΔt).
+    central = metrics.smoothed_rate(t, y, smoothing=0.0)[1:-1]
+    expected = derivative * np.sin(omega * 0.01) / (omega * 0.01)
+    np.testing.assert_allclose(central, expected[1:-1], rtol=0, atol=1e-9)
 
 
 def test_level_crossings_hysteresis_and_timing():

@@ -335,7 +335,8 @@ def _leaving_times(
     For direction +1 this is the last pair v_k ≤ level < v_{k+1} with k < ``confirmed``
     (mirrored for −1), linearly interpolated; values within rounding of the level count
     as on it, so a signal resting on the level is timed when it leaves. An event whose
-    signal never was on the old side is timed at its confirmation.
+    signal was not on the old side in the sample before its confirmation is timed within
+    that last sample step.
     """
     index = np.arange(values.size)
     rounding = 1e-9 * np.max(np.abs(values - level))
