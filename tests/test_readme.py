@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
-from uvms_dyn.assets import PROJECT_ROOT
 from uvms_dyn.cli import build_parser
 
-README = (PROJECT_ROOT / "README.md").read_text()
-CI_SCRIPT = (PROJECT_ROOT / ".ci" / "run").read_text()
+REPOSITORY = Path(__file__).resolve().parents[1]
+README = (REPOSITORY / "README.md").read_text()
+CI_SCRIPT = (REPOSITORY / ".ci" / "run").read_text()
 
 
 def _quickstart_commands() -> list[str]:

@@ -1,7 +1,15 @@
-"""Where the project's data files live: the shipped arm, scenarios, example-robot-data.
+"""Where the shipped data lives: the arm URDFs, the scenarios, example-robot-data.
 
-The project is installed from its checkout (``pip install -e .``); the data
-folders ``urdf/`` and ``scenarios/`` sit beside the ``uvms_dyn`` package.
+The data travels inside the package. ``uvms_dyn/data/`` holds one entry per
+shipped top-level folder of the repository, named like it (``urdf``,
+``scenarios``): a symbolic link to that folder in the checkout, a copy of it in
+an installed wheel. A checkout on ``PYTHONPATH``, an editable install and a
+wheel therefore all find the files the same way, as paths inside the package
+(real files on disk, which Pinocchio and the TOML reader open by name).
+
+Shipping another folder ``X/`` is one symlink, ``uvms_dyn/data/X -> ../../X``;
+the wheel picks it up through ``pyproject.toml``'s package-data glob, and its
+path here is ``(DATA_DIR / "X").resolve()``.
 """
 
 from __future__ import annotations
@@ -11,9 +19,14 @@ from pathlib import Path
 
 from uvms_dyn.errors import ModelError
 
-PROJECT_ROOT = Path(__file__).resolve().parent.parent
-URDF_DIR = PROJECT_ROOT / "urdf"
-SCENARIO_DIR = PROJECT_ROOT / "scenarios"
+#: The ``uvms_dyn`` package folder (in the checkout, or in site-packages once installed).
+PACKAGE_DIR = Path(__file__).resolve().parent
+#: The shipped data folders, one entry each (see the module docstring).
+DATA_DIR = PACKAGE_DIR / "data"
+#: Shipped URDFs (the checkout's ``urdf/``).
+URDF_DIR = (DATA_DIR / "urdf").resolve()
+#: Shipped scenarios (the checkout's ``scenarios/``).
+SCENARIO_DIR = (DATA_DIR / "scenarios").resolve()
 SHIPPED_ARM = URDF_DIR / "uvms_arm.urdf"
 
 #: URDFs of example-robot-data used to show that any arm can go underwater,

@@ -189,11 +189,19 @@ def provenance(seed: int, command: list[str] | None = None) -> dict[str, Any]:
 
 
 def _git_revision() -> str:
-    """``<commit>`` of the checkout (``-dirty`` with local changes), or ``"unknown"``."""
+    """``<commit>`` of the checkout uvms_dyn runs from (``-dirty`` with local changes).
+
+    A checkout is a git work tree whose top folder holds the ``uvms_dyn`` package.
+    An installed wheel has none, even in a virtual environment that lies inside
+    some other git repository: then, or without git, ``"unknown"`` (the installed
+    version is in the provenance's ``packages``).
+    """
+    checkout = assets.PACKAGE_DIR.parent
+
     def git(*arguments: str) -> str:
         return subprocess.run(
             ["git", *arguments],
-            cwd=assets.PROJECT_ROOT,
+            cwd=checkout,
             capture_output=True,
             text=True,
             check=True,
@@ -201,6 +209,8 @@ def _git_revision() -> str:
         ).stdout.strip()
 
     try:
+        if Path(git("rev-parse", "--show-toplevel")).resolve() != checkout:
+            return "unknown"
         commit = git("rev-parse", "HEAD")
         status = git("status", "--porcelain", "--untracked-files=no")
     except (OSError, subprocess.SubprocessError):
