@@ -37,6 +37,7 @@ class Installation:
 
     Attributes:
         source: The copy of the source tree the wheel was built from.
+        build_log: What building the wheel printed (pip and setuptools).
         wheel: The wheel file.
         scripts: The environment's ``bin`` folder (``python``, ``uvms``).
         site_packages: Where the wheel's packages went.
@@ -45,6 +46,7 @@ class Installation:
     """
 
     source: Path
+    build_log: str
     wheel: Path
     scripts: Path
     site_packages: Path
@@ -53,8 +55,8 @@ class Installation:
 
 
 def _run(command: list[str | Path], cwd: Path, env: dict[str, str] | None = None,
-         timeout: float = 600) -> str:
-    """Run ``command``; fail the test with its output unless it exits 0. Returns stdout."""
+         timeout: float = 600) -> subprocess.CompletedProcess[str]:
+    """Run ``command``; fail the test with its output unless it exits 0."""
     result = subprocess.run(
         [str(part) for part in command], cwd=cwd, env=env, capture_output=True, text=True,
         timeout=timeout,
@@ -63,13 +65,13 @@ def _run(command: list[str | Path], cwd: Path, env: dict[str, str] | None = None
         f"{' '.join(map(str, command))} exited {result.returncode}\n"
         f"--- stdout\n{result.stdout[-4000:]}\n--- stderr\n{result.stderr[-4000:]}"
     )
-    return result.stdout
+    return result
 
 
 def _copy_source(destination: Path) -> Path:
     """Copy the files git sees in the checkout (tracked or new, not ignored), symlinks as such."""
     listing = _run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
-                   cwd=REPOSITORY)
+                   cwd=REPOSITORY).stdout
     for name in filter(None, listing.split("\0")):
         origin = REPOSITORY / name
         if os.path.lexists(origin):  # a tracked file deleted in the work tree is not copied
@@ -99,8 +101,8 @@ def installation() -> Iterator[Installation]:
 def _install(root: Path) -> Installation:
     """Build the wheel from a copy of the source, install it in ``root/project/.venv``."""
     source = _copy_source(root / "source")
-    _run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", "--wheel-dir",
-          root / "dist", source], cwd=root)
+    build = _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--wheel-dir",
+                  root / "dist", source], cwd=root)
     (wheel,) = (root / "dist").glob("uvms_dyn-*.whl")
 
     project = _user_repository(root / "project")
@@ -114,15 +116,16 @@ def _install(root: Path) -> Installation:
          timeout=1800)
     site_packages = Path(_run(
         [scripts / "python", "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
-        cwd=root, env=env).strip())
+        cwd=root, env=env).stdout.strip())
     work = project / "work"
     work.mkdir()
-    return Installation(source, wheel, scripts, site_packages, work, env)
+    build_log = build.stdout + build.stderr
+    return Installation(source, build_log, wheel, scripts, site_packages, work, env)
 
 
 def _uvms(installation: Installation, *arguments: str, timeout: float = 900) -> str:
     return _run([installation.scripts / "uvms", *arguments], cwd=installation.work,
-                env=installation.env, timeout=timeout)
+                env=installation.env, timeout=timeout).stdout
 
 
 def test_the_wheel_holds_every_module_and_every_shipped_data_file(installation):
@@ -141,11 +144,19 @@ def test_the_wheel_holds_every_module_and_every_shipped_data_file(installation):
     assert not {name for name in names if name.startswith(("tests/", "benchmarks/"))}
 
 
+def test_the_wheel_builds_without_setuptools_warnings(installation):
+    # A deprecated setting (a license table, data outside any package) warns a year before
+    # setuptools stops building it.
+    warnings = [line for line in installation.build_log.splitlines()
+                if "BuildBackendWarning" in line or "SetuptoolsDeprecationWarning" in line]
+    assert warnings == []
+
+
 def test_python_imports_the_installed_packages(installation):
     printed = _run([installation.scripts / "python", "-c",
                     "import uvms_dyn.assets as a, uvms_control as c; "
                     "print(a.__file__); print(c.__file__); print(a.SCENARIO_DIR)"],
-                   cwd=installation.work, env=installation.env)
+                   cwd=installation.work, env=installation.env).stdout
     for line in printed.split():
         assert Path(line).is_relative_to(installation.site_packages), line
 
