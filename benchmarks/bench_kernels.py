@@ -263,6 +263,7 @@ def timings(repeats: int) -> tuple[float, float]:
                 0,
                 line.delay,
                 table,
+                advance.RK4,
                 STEP,
                 count,
                 *outputs,
@@ -307,7 +308,7 @@ def timings(repeats: int) -> tuple[float, float]:
         f"{per_step:.2f} per step, {step_python / per_step:5.2f}x faster"
     )
     print(
-        f"  current table of the sample in Python (17 rows) {table:8.2f}   "
+        f"  current table of the sample in Python (32 rows) {table:8.2f}   "
         "(Gauss-Markov and others: per velocity(t) call)"
     )
     period_us = PERIOD * 1e6

@@ -14,7 +14,7 @@ from uvms_dyn.experiment.simulate import build_plant, simulate
 from uvms_dyn.plant.actuator import ActuatorBank, DelayLine
 from uvms_dyn.plant.compiled import CompiledPlant, ExactDelayLine, exact_delays
 from uvms_dyn.plant.dynamics import ActuatedPlant, Plant, chain_layout
-from uvms_dyn.plant.integrate import rk4_step
+from uvms_dyn.plant.integrate import rk4_step, rosenbrock_step
 from uvms_dyn.plant.kernels import plant as plant_kernels
 from uvms_dyn.plant.kernels import rigid
 from uvms_dyn.plant.kernels.advance import STATUS_NON_FINITE, STATUS_OK
@@ -259,13 +259,26 @@ def recorded_commands(scenario):
     return full * signs
 
 
+def python_step(method, plant):
+    """The validated Python step of ``method``: ``step(t, y, h, delayed) -> y(t + h)``."""
+    if method == "rk4":
+        return lambda t, y, h, delayed: rk4_step(plant.derivative, t, y, h, delayed)
+    return lambda t, y, h, delayed: rosenbrock_step(
+        plant.derivative, plant.stiff_part, t, y, h, delayed
+    )
+
+
+@pytest.mark.parametrize(("method", "plant_step"), [("rk4", None), ("rosenbrock", 0.005)])
 @pytest.mark.parametrize("current", sorted(CURRENTS))
-def test_compiled_sample_matches_the_python_substeps(current):
+def test_compiled_sample_matches_the_python_substeps(current, method, plant_step):
     """Valve actuators with dead time, a real command sequence: y after every sample."""
     name, overrides = CURRENTS[current]
+    if plant_step is not None:
+        overrides = [*overrides, f"simulation.plant_step={plant_step}"]
     scenario = with_duration(load_scenario(name, overrides), 3.0)
     plant = build_plant(scenario)
-    compiled = CompiledPlant(plant)
+    compiled = CompiledPlant(plant, method)
+    step_of = python_step(method, plant)
     assert set(plant.actuators.models) == {"valve"} and plant.actuators.delay_steps.min() > 0
     h, substeps = scenario.plant_step, round(scenario.control_period / scenario.plant_step)
     commands = recorded_commands(scenario)
@@ -286,7 +299,7 @@ def test_compiled_sample_matches_the_python_substeps(current):
                 assert_close(
                     result.torque, plant.torque(y, delayed), "actuator torque at the sample"
                 )
-            y = rk4_step(plant.derivative, t + step * h, y, h, delayed)
+            y = step_of(t + step * h, y, h, delayed)
         assert (result.status, result.steps) == (STATUS_OK, substeps)
         assert_close(y_compiled, y, f"y after sample {k}")
 
@@ -303,7 +316,7 @@ def test_compiled_sample_with_a_fractional_dead_time_matches_the_python_substeps
     y = plant.state(arm.to_joint(np.array([90.0, 100.0, 120.0, 150.0, 90.0])), np.zeros(arm.nv))
     y_compiled = y.copy()
     fifo, fifo_compiled = compiled.delay_line(), compiled.delay_line()
-    currents = np.zeros((2 * substeps + 1, 3))
+    currents = np.zeros((substeps, 4, 3))
     commands = np.repeat(rng.uniform(-15.0, 15.0, (20, arm.nv)), 10, axis=0)
     for k, command in enumerate(commands):
         compiled.advance(y_compiled, command, fifo_compiled, currents, substeps)
@@ -329,7 +342,7 @@ def test_a_state_that_becomes_non_finite_stops_the_sample_at_that_step():
             python_steps = n
             break
     assert python_steps is not None and python_steps > 1
-    result = compiled.advance(y, command, compiled.delay_line(), np.zeros((2 * 1000 + 1, 3)), 1000)
+    result = compiled.advance(y, command, compiled.delay_line(), np.zeros((1000, 4, 3)), 1000)
     assert (result.status, result.steps) == (STATUS_NON_FINITE, python_steps)
     assert not np.all(np.isfinite(y))
     assert math.isfinite(result.rate[0])

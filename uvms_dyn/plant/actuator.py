@@ -329,3 +329,17 @@ class ActuatorBank:
     def torque(self, state: ArrayLike, command: ArrayLike, velocity: ArrayLike) -> np.ndarray:
         """Actuator torque τ [N m], shape (nv,); arguments as :meth:`output`."""
         return self.output(state, command, velocity)[0]
+
+    def damping(self, state: ArrayLike, command: ArrayLike, velocity: ArrayLike) -> np.ndarray:
+        """Actuator damping −∂τ/∂q̇ per joint [N m s/rad], shape (nv,); arguments as :meth:`output`.
+
+        The valve's hydraulic damping B_h (while its torque clip does not bind) plus its
+        viscous friction and the slope of its smoothed Coulomb friction; 0 for ``ideal``
+        and ``lag`` (:func:`~uvms_dyn.plant.kernels.actuator.damping_into`).
+        """
+        x = validate.vector("state", state, self.nv)
+        u = validate.vector("command", command, self.nv)
+        qd = validate.vector("velocity", velocity, self.nv)
+        out = np.empty(self.nv)
+        kernels.damping_into(self.packed, x, u, qd, out)
+        return out

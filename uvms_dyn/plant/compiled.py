@@ -23,12 +23,17 @@ from typing import NamedTuple
 import numpy as np
 
 from uvms_dyn import validate
+from uvms_dyn.errors import InputError
 from uvms_dyn.plant.actuator import ActuatorBank
 from uvms_dyn.plant.dynamics import ActuatedPlant
 from uvms_dyn.plant.kernels import advance as advance_kernels
 from uvms_dyn.plant.kernels import plant as plant_kernels
 from uvms_dyn.plant.kernels.delay import delay_push_into
 from uvms_dyn.plant.rigid import rigid_tables
+
+METHODS = {"rk4": advance_kernels.RK4, "rosenbrock": advance_kernels.ROSENBROCK}
+"""Integration methods by name: the classical RK4 and the ROS34PW2 Rosenbrock-W step with the
+actuator damping implicit (:mod:`uvms_dyn.plant.kernels.rosenbrock`)."""
 
 WHOLE_STEP_TOLERANCE = 1e-9
 """A dead time within this many plant steps of a whole number is taken as that number."""
@@ -105,11 +110,13 @@ class CompiledPlant:
 
     Args:
         plant: The actuated plant (its plant step is ``plant.actuators.step``).
+        method: The integration method, one of :data:`METHODS`.
 
     Attributes:
         plant: The actuated plant.
         nv: Number of joints.
         step: Plant step h [s].
+        method: The integration method.
         tables: The kernel arguments (chain, tree, inertia, armature, gravity, link_ints,
             link_values, strips, actuators) in the order every kernel of
             :mod:`uvms_dyn.plant.kernels.plant` and :mod:`uvms_dyn.plant.kernels.advance`
@@ -117,8 +124,12 @@ class CompiledPlant:
         delay: Dead time per joint in plant steps (:func:`exact_delays`).
     """
 
-    def __init__(self, plant: ActuatedPlant):
+    def __init__(self, plant: ActuatedPlant, method: str = "rk4"):
+        if method not in METHODS:
+            raise InputError(f"method: {method!r}; valid: {list(METHODS)}")
         self.plant = plant
+        self.method = method
+        self._method_code = METHODS[method]
         self.nv = plant.nv
         self.step = plant.actuators.step
         chain, tree, link_ints, link_values, strips, actuators = plant._constants
@@ -154,10 +165,16 @@ class CompiledPlant:
         return plant_kernels.state_derivative(*self.tables, y, command, current)
 
     def current_table(self, t0: float, substeps: int) -> np.ndarray:
-        """World current velocity [m/s] at t0 + r h/2, r = 0 … 2·substeps: (2·substeps + 1, 3)."""
-        current = self.plant.plant.water.current
-        half = 0.5 * self.step
-        return np.array([current.velocity(t0 + r * half) for r in range(2 * substeps + 1)])
+        """World current velocity [m/s] at the stage times of the sample from t0 [s].
+
+        Entry [n, i] is v_c(t0 + (n + c_i) h) for stage i of plant step n, with the
+        method's stage times c (:data:`~uvms_dyn.plant.kernels.advance.STAGE_TIMES`);
+        shape (substeps, 4, 3).
+        """
+        fractions = advance_kernels.STAGE_TIMES[self._method_code]
+        times = t0 + self.step * (np.arange(substeps)[:, None] + fractions[None, :])
+        velocities = self.plant.plant.water.current.velocities(times.ravel())
+        return velocities.reshape(substeps, 4, 3)
 
     def advance(
         self,
@@ -187,6 +204,7 @@ class CompiledPlant:
             delay_line.head,
             delay_line.delay,
             currents,
+            self._method_code,
             self.step,
             substeps,
             delayed,

@@ -414,6 +414,17 @@ class ActuatedPlant:
             plant._nle_view,
         )
 
+    def stiff_part(self, y: np.ndarray, command: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(M(q), D): the mass matrix, shape (nv, nv), and the actuator damping, shape (nv,).
+
+        The stiff block of the Jacobian ∂q̈/∂q̇ ≈ −M⁻¹ diag(D) that the Rosenbrock step
+        (:func:`uvms_dyn.plant.integrate.rosenbrock_step`) treats implicitly; y and the
+        delayed command [V] as :meth:`derivative` (not validated).
+        """
+        n = self.nv
+        mass = self.plant.mass_matrix(y[:n])
+        return mass, self.actuators.damping(y[2 * n :], command, y[n : 2 * n])
+
     def torque(self, y: ArrayLike, command: ArrayLike) -> np.ndarray:
         """Actuator torque τ [N m], shape (nv,), at state y for the delayed command [V]."""
         y = validate.vector("y", y, self.size)

@@ -1,12 +1,14 @@
-"""Fixed-step classical Runge–Kutta (RK4) on a flat state vector.
+"""Fixed-step integrators on a flat state vector: classical RK4 and the ROS34PW2 Rosenbrock-W step.
 
 The derivative is any callable ``derivative(t, y, *args) -> ẏ`` with y and ẏ
 float64 vectors of the same shape (n,); extra arguments (e.g. the delayed actuator
-command, held over the step) are passed unchanged to all four stages. For
-the arm, :meth:`uvms_dyn.plant.dynamics.ActuatedPlant.derivative` is such a callable.
-The stage combinations run compiled (:func:`uvms_dyn.plant.kernels.integrate.axpy`,
-:func:`~uvms_dyn.plant.kernels.integrate.rk4_combine`): in numpy they would cost ~1 µs per
-operation, about 8 µs of a ~35 µs plant step.
+command, held over the step) are passed unchanged to all stages. For the arm,
+:meth:`uvms_dyn.plant.dynamics.ActuatedPlant.derivative` is such a callable. These
+are the validated Python references of the compiled plant steps in
+:mod:`uvms_dyn.plant.kernels.advance`; the RK4 stage combinations run compiled
+(:func:`uvms_dyn.plant.kernels.integrate.axpy`,
+:func:`~uvms_dyn.plant.kernels.integrate.rk4_combine`): in numpy they would cost ~1 µs
+per operation, about 8 µs of a ~35 µs plant step.
 """
 
 from __future__ import annotations
@@ -19,8 +21,13 @@ import numpy as np
 from uvms_dyn import validate
 from uvms_dyn.errors import InputError
 from uvms_dyn.plant.kernels import integrate as kernels
+from uvms_dyn.plant.kernels import rosenbrock
 
 Derivative = Callable[..., np.ndarray]
+StiffPart = Callable[..., tuple[np.ndarray, np.ndarray]]
+"""``stiff_part(y, *args) -> (M, D)`` for a state y = [q, v, x] of shape (n,): the mass
+matrix M, shape (m, m), and the damping D, shape (m,), of the velocity rows v = y[m:2m]
+(the stiff Jacobian block ∂v̇/∂v ≈ −M⁻¹ diag(D))."""
 
 
 def rk4_step(derivative: Derivative, t: float, y: np.ndarray, h: float, *args: Any) -> np.ndarray:
@@ -35,6 +42,34 @@ def rk4_step(derivative: Derivative, t: float, y: np.ndarray, h: float, *args: A
     k3 = derivative(t + half, kernels.axpy(y, half, k2), *args)
     k4 = derivative(t + h, kernels.axpy(y, h, k3), *args)
     return kernels.rk4_combine(y, h, k1, k2, k3, k4)
+
+
+def rosenbrock_step(
+    derivative: Derivative,
+    stiff_part: StiffPart,
+    t: float,
+    y: np.ndarray,
+    h: float,
+    *args: Any,
+) -> np.ndarray:
+    """One ROS34PW2 Rosenbrock-W step of size h [s] from (t, y); returns y(t + h), a new array.
+
+    W acts on the velocity rows only, W = −M⁻¹ diag(D) with (M, D) = ``stiff_part(y, *args)``
+    at the start of the step; the scheme and its coefficients are those of
+    :mod:`uvms_dyn.plant.kernels.rosenbrock`. No argument validation (hot path).
+    """
+    mass, damping = stiff_part(y, *args)
+    m = mass.shape[0]
+    velocity = slice(m, 2 * m)
+    factor = np.linalg.cholesky(mass + h * rosenbrock.GAMMA * np.diag(damping))
+    k = np.zeros((4, y.shape[0]))
+    for i in range(4):
+        force = derivative(t + rosenbrock.STAGE_TIMES[i] * h, y + rosenbrock.ALPHA[i] @ k, *args)
+        k[i] = h * force
+        coupled = rosenbrock.GAMMAS[i] @ k[:, velocity]
+        rhs = h * (mass @ force[velocity]) - h * damping * coupled
+        k[i, velocity] = np.linalg.solve(factor.T, np.linalg.solve(factor, rhs))
+    return y + rosenbrock.WEIGHTS @ k
 
 
 def rk4_solve(

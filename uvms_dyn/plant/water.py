@@ -46,6 +46,10 @@ class CurrentModel(Protocol):
         """World current velocity v_c(t) [m/s], shape (3,), for time t [s]."""
         ...
 
+    def velocities(self, times: np.ndarray) -> np.ndarray:
+        """World current velocities [m/s], shape (k, 3), at the times [s] of shape (k,)."""
+        ...
+
 
 def _readonly(array: np.ndarray) -> np.ndarray:
     array.setflags(write=False)
@@ -65,6 +69,10 @@ class ConstantCurrent:
     def velocity(self, t: float) -> np.ndarray:
         """World current velocity [m/s], shape (3,) (a fresh copy; the same at every t [s])."""
         return self._velocity.copy()
+
+    def velocities(self, times: np.ndarray) -> np.ndarray:
+        """World current velocities [m/s], shape (k, 3), at the times [s] of shape (k,)."""
+        return np.tile(self._velocity, (np.shape(times)[0], 1))
 
     def __repr__(self) -> str:
         return f"ConstantCurrent({self._velocity.tolist()})"
@@ -196,11 +204,15 @@ class GaussMarkovCurrent:
 
     def velocity(self, t: float) -> np.ndarray:
         """World current velocity [m/s], shape (3,), at time t [s] (clamped to t >= 0)."""
-        position = max(t, 0.0) / self.sample_time
-        k = int(position)
-        if k + 1 >= len(self._states):
-            self._extend(k + 2)
-        frac = position - k
+        return self.velocities(np.array([t]))[0]
+
+    def velocities(self, times: np.ndarray) -> np.ndarray:
+        """World current velocities [m/s], shape (k, 3), at the times [s] of shape (k,)."""
+        position = np.maximum(np.asarray(times, dtype=float), 0.0) / self.sample_time
+        k = position.astype(np.int64)
+        if k.size and int(k.max()) + 1 >= len(self._states):
+            self._extend(int(k.max()) + 2)
+        frac = (position - k)[:, None]
         return self._velocities[k] + frac * (self._velocities[k + 1] - self._velocities[k])
 
 
@@ -210,6 +222,10 @@ class PiecewiseCurrent:
     Args:
         times: Strictly increasing knot times [s], shape (K,), K >= 1.
         velocities: World current velocities at the knots [m/s], shape (K, 3).
+
+    Attributes:
+        knot_times: The knot times [s], shape (K,), read-only.
+        knot_velocities: The knot velocities [m/s], shape (K, 3), read-only.
     """
 
     def __init__(
@@ -217,32 +233,33 @@ class PiecewiseCurrent:
         times: Sequence[float] | np.ndarray,
         velocities: Sequence[Sequence[float]] | np.ndarray,
     ):
-        self.times = np.asarray(times, dtype=float)
-        if self.times.ndim != 1 or self.times.size == 0 or not np.all(np.isfinite(self.times)):
+        self.knot_times = np.asarray(times, dtype=float)
+        knots = self.knot_times
+        if knots.ndim != 1 or knots.size == 0 or not np.all(np.isfinite(knots)):
             raise InputError(f"times: expected a non-empty 1-D list of finite times, got {times!r}")
-        if np.any(np.diff(self.times) <= 0.0):
-            raise InputError(f"times: must increase strictly, got {self.times.tolist()}")
-        self.velocities = np.asarray(velocities, dtype=float)
-        if self.velocities.shape != (self.times.size, 3) or not np.all(
-            np.isfinite(self.velocities)
+        if np.any(np.diff(self.knot_times) <= 0.0):
+            raise InputError(f"times: must increase strictly, got {self.knot_times.tolist()}")
+        self.knot_velocities = np.asarray(velocities, dtype=float)
+        if self.knot_velocities.shape != (self.knot_times.size, 3) or not np.all(
+            np.isfinite(self.knot_velocities)
         ):
             raise InputError(
-                f"velocities: expected {self.times.size} finite 3-vectors "
-                f"(shape ({self.times.size}, 3)), "
-                f"got shape {self.velocities.shape}"
+                f"velocities: expected {self.knot_times.size} finite 3-vectors "
+                f"(shape ({self.knot_times.size}, 3)), "
+                f"got shape {self.knot_velocities.shape}"
             )
-        _readonly(self.times)
-        _readonly(self.velocities)
+        _readonly(self.knot_times)
+        _readonly(self.knot_velocities)
 
     def velocity(self, t: float) -> np.ndarray:
         """World current velocity [m/s], shape (3,), at time t [s]."""
-        k = int(np.searchsorted(self.times, t, side="right"))
-        if k == 0:
-            return self.velocities[0].copy()
-        if k == self.times.size:
-            return self.velocities[-1].copy()
-        frac = (t - self.times[k - 1]) / (self.times[k] - self.times[k - 1])
-        return self.velocities[k - 1] + frac * (self.velocities[k] - self.velocities[k - 1])
+        return self.velocities(np.array([t]))[0]
+
+    def velocities(self, times: np.ndarray) -> np.ndarray:
+        """World current velocities [m/s], shape (k, 3), at the times [s] of shape (k,)."""
+        return np.column_stack(
+            [np.interp(times, self.knot_times, self.knot_velocities[:, i]) for i in range(3)]
+        )
 
 
 class SinusoidalCurrent:
@@ -270,7 +287,12 @@ class SinusoidalCurrent:
 
     def velocity(self, t: float) -> np.ndarray:
         """World current velocity [m/s], shape (3,), at time t [s]."""
-        return self.mean + self.amplitude * math.sin(self._omega * t + self.phase)
+        return self.velocities(np.array([t]))[0]
+
+    def velocities(self, times: np.ndarray) -> np.ndarray:
+        """World current velocities [m/s], shape (k, 3), at the times [s] of shape (k,)."""
+        phase = self._omega * np.asarray(times, dtype=float) + self.phase
+        return self.mean + self.amplitude * np.sin(phase)[:, None]
 
 
 def _gauss_markov(params: Mapping[str, Any]) -> GaussMarkovCurrent:

@@ -65,6 +65,45 @@ def actuator_into(actuators, state, command, velocity, torque, rate):
 
 
 @njit(cache=True)
+def damping_into(actuators, state, command, velocity, out):
+    """Write each joint's actuator damping D_j = −∂τ_j/∂q̇_j [N m s/rad] into ``out``, (nv,).
+
+    For the valve: the hydraulic damping B_h while the torque clip does not bind, plus the
+    viscous friction c_v and the slope of the smoothed Coulomb friction
+    c_c sech²(q̇/q̇_s)/q̇_s. The ``ideal`` and ``lag`` models have none (0). This is the
+    stiff part of the plant's Jacobian that the Rosenbrock step treats implicitly.
+
+    Args:
+        actuators: Parameters, shape (nv, ACTUATOR_WIDTH).
+        state: Continuous actuator state x, shape (nv,).
+        command: Delayed command U(t − T_d) [V], shape (nv,).
+        velocity: Joint velocities q̇ [rad/s], shape (nv,).
+        out: Damping per joint, shape (nv,), written.
+    """
+    for j in range(state.shape[0]):
+        if actuators[j, A_MODEL] != 2.0:
+            out[j] = 0.0
+            continue
+        umax = actuators[j, A_VOLTAGE_MAX]
+        u0 = actuators[j, A_DEADBAND]
+        if actuators[j, A_TIME_CONSTANT] > 0.0:
+            x = state[j]
+        else:
+            us = min(max(command[j], -umax), umax)
+            x = 0.0 if abs(us) <= u0 else (us - u0 * np.sign(us)) / (umax - u0)
+        qd = velocity[j]
+        gain = actuators[j, A_PRESSURE_GAIN]
+        hydraulic = gain * (actuators[j, A_NO_LOAD_SPEED] * x - qd)
+        scale = actuators[j, A_VELOCITY_SCALE]
+        sech = 1.0 / np.cosh(qd / scale)
+        out[j] = (
+            (gain if abs(hydraulic) < actuators[j, A_TORQUE_MAX] else 0.0)
+            + actuators[j, A_VISCOUS]
+            + actuators[j, A_COULOMB] * sech * sech / scale
+        )
+
+
+@njit(cache=True)
 def actuator_output(actuators, state, command, velocity):
     """Actuator torque τ [N m] and state rate ẋ, both shape (nv,), for delayed commands [V]."""
     nv = state.shape[0]

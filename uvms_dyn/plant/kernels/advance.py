@@ -1,20 +1,20 @@
-"""One controller sample of the plant in one compiled call: RK4 substeps, dead time, checks.
+"""One controller sample of the plant in one compiled call: plant steps, dead time, checks.
 
 Over a sample the controller's command U is held (zero-order hold). Each of the
 ``substeps`` plant steps n = 0 … substeps − 1 of size h, from t_n = t₀ + n h:
 
 1. the dead-time FIFO takes U and gives the delayed command, held over the step
    (:func:`~uvms_dyn.plant.kernels.delay.delay_push_into`);
-2. one classical RK4 step of ẏ(t, y, U_delayed)
-   (:func:`~uvms_dyn.plant.kernels.plant.derivative_into`), with the stage
-   arithmetic of :mod:`uvms_dyn.plant.integrate`;
+2. one step of ẏ(t, y, U_delayed) (:func:`~uvms_dyn.plant.kernels.plant.derivative_into`)
+   by the chosen method: the classical RK4 (:data:`RK4`) or the linearly implicit
+   Rosenbrock-W step (:data:`ROSENBROCK`, :mod:`uvms_dyn.plant.kernels.rosenbrock`);
 3. the new state is checked: a non-finite entry stops the sample.
 
-The current velocity enters as a table precomputed by the caller: row r holds v_c at
-t₀ + r h/2, shape (2·substeps + 1, 3), so that the stages of step n read rows 2n,
-2n + 1, 2n + 1 and 2n + 2 (a constant current is a table of equal rows). A table
-keeps every current model (Gauss–Markov, piecewise, sinusoidal) outside the kernel
-and the kernel free of Python calls.
+The current velocity enters as a table precomputed by the caller: entry [n, i] holds
+v_c at the time of stage i of step n, t_n + c_i h, shape (substeps, 4, 3), with the
+stage times c of the method (:data:`STAGE_TIMES`; a constant current is a table of
+equal rows). A table keeps every current model (Gauss–Markov, piecewise, sinusoidal)
+outside the kernel and the kernel free of Python calls.
 
 Layouts: :mod:`uvms_dyn.plant.kernels` and :mod:`uvms_dyn.plant.kernels.rigid`.
 """
@@ -26,8 +26,16 @@ import math
 import numpy as np
 from numba import njit
 
+from uvms_dyn.plant.kernels import rosenbrock
 from uvms_dyn.plant.kernels.delay import delay_push_into
 from uvms_dyn.plant.kernels.plant import derivative_into, workspace
+
+RK4 = 0
+"""Method code of the classical fourth-order Runge–Kutta step."""
+ROSENBROCK = 1
+"""Method code of the ROS34PW2 Rosenbrock-W step with the actuator damping implicit."""
+STAGE_TIMES = np.array([[0.0, 0.5, 0.5, 1.0], rosenbrock.STAGE_TIMES])
+"""Stage times as fractions of the step, per method code, shape (2, 4)."""
 
 STATUS_OK = 0
 """Every plant step of the sample was taken and the state is finite."""
@@ -52,6 +60,7 @@ def advance_sample(
     head,
     delay,
     currents,
+    method,
     h,
     substeps,
     sample_delayed,
@@ -75,7 +84,8 @@ def advance_sample(
         buffer: Dead-time FIFO, ring of past commands [V], shape (depth, nv), updated.
         head: The ring row the next command goes to.
         delay: Dead time per joint in plant steps T_d/h, float, shape (nv,).
-        currents: World current velocity [m/s] at t₀ + r h/2, shape (2·substeps + 1, 3).
+        currents: World current velocity [m/s] at the stage times, shape (substeps, 4, 3).
+        method: :data:`RK4` or :data:`ROSENBROCK`.
         h: Plant step [s].
         substeps: Plant steps in the sample, >= 0.
         sample_delayed: Written: the delayed command of the first plant step [V], (nv,).
@@ -91,95 +101,81 @@ def advance_sample(
     size = y.shape[0]
     depth = buffer.shape[0]
     work = workspace(tree, inertia, link_ints, link_values, nv)
-    k1 = np.empty(size)
-    k2 = np.empty(size)
-    k3 = np.empty(size)
-    k4 = np.empty(size)
+    k = np.empty((4, size))
     stage = np.empty(size)
+    force = np.empty(size)
+    rate = np.empty(size)
+    torque = np.empty(nv)
     delayed = np.empty(nv)
+    damping = np.empty(nv)
+    mass = np.empty((nv, nv))
+    matrix = np.empty((nv, nv))
+    rhs = np.empty(nv)
     half = 0.5 * h
     weight = h / 6.0
     for step in range(substeps):
         delay_push_into(buffer, head, delay, command, delayed)
         head = (head + 1) % depth
-        derivative_into(
-            chain,
-            tree,
-            inertia,
-            armature,
-            gravity,
-            link_ints,
-            link_values,
-            strips,
-            actuators,
-            work,
-            y,
-            delayed,
-            currents[2 * step],
-            k1,
-        )
+        if method == ROSENBROCK:
+            rosenbrock.rosenbrock_step_into(
+                chain,
+                tree,
+                inertia,
+                armature,
+                gravity,
+                link_ints,
+                link_values,
+                strips,
+                actuators,
+                work,
+                y,
+                delayed,
+                currents[step],
+                h,
+                k,
+                stage,
+                force,
+                damping,
+                mass,
+                matrix,
+                rhs,
+                rate,
+                torque,
+            )
+        else:
+            for i in range(4):
+                if i > 0:
+                    fraction = h if i == 3 else half
+                    for r in range(size):
+                        stage[r] = y[r] + fraction * k[i - 1, r]
+                derivative_into(
+                    chain,
+                    tree,
+                    inertia,
+                    armature,
+                    gravity,
+                    link_ints,
+                    link_values,
+                    strips,
+                    actuators,
+                    work,
+                    y if i == 0 else stage,
+                    delayed,
+                    currents[step, i],
+                    k[i],
+                )
+                if i == 0:
+                    rate[:] = k[0]
+                    torque[:] = work[10]
+            for r in range(size):
+                y[r] = y[r] + weight * (k[0, r] + 2.0 * (k[1, r] + k[2, r]) + k[3, r])
         if step == 0:
             sample_delayed[:] = delayed
-            sample_rate[:] = k1
-            sample_torque[:] = work[10]
-        for i in range(size):
-            stage[i] = y[i] + half * k1[i]
-        derivative_into(
-            chain,
-            tree,
-            inertia,
-            armature,
-            gravity,
-            link_ints,
-            link_values,
-            strips,
-            actuators,
-            work,
-            stage,
-            delayed,
-            currents[2 * step + 1],
-            k2,
-        )
-        for i in range(size):
-            stage[i] = y[i] + half * k2[i]
-        derivative_into(
-            chain,
-            tree,
-            inertia,
-            armature,
-            gravity,
-            link_ints,
-            link_values,
-            strips,
-            actuators,
-            work,
-            stage,
-            delayed,
-            currents[2 * step + 1],
-            k3,
-        )
-        for i in range(size):
-            stage[i] = y[i] + h * k3[i]
-        derivative_into(
-            chain,
-            tree,
-            inertia,
-            armature,
-            gravity,
-            link_ints,
-            link_values,
-            strips,
-            actuators,
-            work,
-            stage,
-            delayed,
-            currents[2 * step + 2],
-            k4,
-        )
+            sample_rate[:] = rate
+            sample_torque[:] = torque
         finite = True
-        for i in range(size):
-            y[i] = y[i] + weight * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
-            finite = finite and math.isfinite(y[i])
+        for r in range(size):
+            finite = finite and math.isfinite(y[r])
         if not finite:
             return STATUS_NON_FINITE, step + 1, head
     return STATUS_OK, substeps, head

@@ -43,7 +43,8 @@ def workspace(tree, inertia, link_ints, link_values, nv):
     of the rigid body and the links it carries, (n, 36) (a constant of the arm); per
     link ν_r, w_A, w_D, w_B, (nl, 6); per joint the total wrench, (n, 6); M, (nv, nv);
     the right-hand side and the actuator torque, (nv,); the congruence product,
-    (6, nv); and a 6-vector.
+    (6, nv); a 6-vector; and a copy of M before its factorisation, (nv, nv) (index 13,
+    read by the Rosenbrock step).
     """
     n = tree.shape[0]
     nl = link_ints.shape[0]
@@ -66,6 +67,7 @@ def workspace(tree, inertia, link_ints, link_values, nv):
         np.empty(nv),
         np.empty((6, nv)),
         np.empty(6),
+        np.empty((nv, nv)),
     )
 
 
@@ -105,7 +107,7 @@ def acceleration_into(
         out: Joint accelerations [rad/s² | m/s²], shape (nv,), written.
     """
     support, count, joint_inertia, nu_r, w_added, w_drag, w_buoyancy = work[:7]
-    wrench, mass, rhs, _, product, momentum = work[7:]
+    wrench, mass, rhs, _, product, momentum, mass_copy = work[7:]
     nv = q.shape[0]
     rotation, _, twist, bias, jacobian = chain_kinematics(chain, tree, q, v, nv)
     _link_wrenches(
@@ -134,6 +136,7 @@ def acceleration_into(
     for a in range(nv):
         mass[a, a] += armature[a]
         rhs[a] = tau[a] - rhs[a]
+    mass_copy[:, :] = mass
     solve_spd(mass, rhs, out)
 
 
