@@ -21,8 +21,9 @@ from pathlib import Path
 
 from uvms_dyn.errors import SimulationDiverged
 from uvms_dyn.experiment.scenario import load_scenario, with_duration
-from uvms_dyn.experiment.simulate import simulate
-from uvms_dyn.reproduce.report import METHODS, reproduce
+from uvms_dyn.experiment.loop import simulate
+from uvms_dyn.reproduce.experiments import METHODS
+from uvms_dyn.reproduce.report import reproduce
 
 
 def real_time_factor(scenario, method):
@@ -47,8 +48,8 @@ def main():
     scenario = with_duration(load_scenario("paper_sine"), args.duration)
     simulate(with_duration(scenario, 0.5), "pid", progress=False)  # imports, numba caches
     print(
-        f"paper_sine, {args.duration:g} s, plant step {scenario.plant_step} s, "
-        f"controller period {scenario.control_period} s, best of {args.repeat}"
+        f"paper_sine, {args.duration:g} s, plant step {scenario.simulation.plant_step} s, "
+        f"controller period {scenario.simulation.control_period} s, best of {args.repeat}"
     )
     for method in METHODS:
         results = [real_time_factor(scenario, method) for _ in range(args.repeat)]

@@ -23,8 +23,8 @@ import numpy as np
 
 from uvms_dyn.errors import SimulationDiverged
 from uvms_dyn.experiment.scenario import load_scenario
-from uvms_dyn.experiment.simulate import simulate
-from uvms_dyn.reproduce.report import METHODS
+from uvms_dyn.experiment.loop import simulate
+from uvms_dyn.reproduce.experiments import METHODS
 
 METRICS = {
     "step": ("overshoot_deg", "steady_state_error_deg", "voltage_sd_V", "sddcv_rate_V_per_s"),

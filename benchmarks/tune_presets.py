@@ -66,8 +66,8 @@ from uvms_control.fat import lyapunov_p0
 
 from uvms_dyn import metrics
 from uvms_dyn.errors import SimulationDiverged
-from uvms_dyn.experiment.scenario import ControllerChoice, load_scenario
-from uvms_dyn.experiment.simulate import simulate
+from uvms_dyn.experiment.scenario import ControllerChoice, ControllersSection, load_scenario
+from uvms_dyn.experiment.loop import simulate
 
 TUNING_SCENARIOS = ("tuning_step", "tuning_sine")
 SDDCV_WEIGHT = 1.0
@@ -143,20 +143,21 @@ def evaluate(job: tuple[str, str, str | None, dict]) -> dict:
     """One closed-loop run: (scenario, controller, preset, parameters) -> cost and metrics."""
     scenario_name, controller, preset, params = job
     scenario = _scenario(scenario_name)
+    choice = ControllerChoice(controller, preset, dict(params))
     scenario = dataclasses.replace(
-        scenario, controllers=(ControllerChoice(controller, preset, dict(params)),)
+        scenario, controllers=ControllersSection(names=(controller,), options={controller: choice})
     )
     start = time.perf_counter()
     try:
         record = simulate(scenario, controller, progress=False)
     except SimulationDiverged as exc:
         return {"cost": DIVERGED_COST, "diverged": str(exc), "wall_s": time.perf_counter() - start}
-    mask = metrics.window_mask(record.t, *scenario.window)
+    mask = metrics.window_mask(record.t, *scenario.metrics.window)
     error = (record.eta_des - record.eta)[mask]
     voltage = record.U[mask]
     u_max = np.array(
-        [scenario.arm.joints[scenario.arm.joint_index(j)].actuator.voltage_max
-         for j in scenario.controlled]
+        [scenario.arm.model.joints[scenario.arm.model.joint_index(j)].actuator.voltage_max
+         for j in scenario.arm.controlled]
     )  # fmt: skip
     rms = float(np.mean(metrics.rmse(error)))
     sddcv = float(np.mean(metrics.sddcv(voltage)))

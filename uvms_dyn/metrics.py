@@ -388,7 +388,7 @@ def run_metrics(scenario: Any, arrays: Mapping[str, np.ndarray]) -> dict[str, An
     """The paper metrics of one completed run, as plain JSON-ready data.
 
     Step scenarios give overshoot and steady-state error (Tables 2, 3); sine
-    scenarios give MATE, SDE, RMSE and the lag over ``scenario.window`` (Table 4).
+    scenarios give MATE, SDE, RMSE and the lag over ``scenario.metrics.window`` (Table 4).
     Both give the control-voltage metrics over the window (Table 5) and, where
     the controller reports Ĥ, the RMS of Ĥ − H_true over the window.
 
@@ -398,20 +398,20 @@ def run_metrics(scenario: Any, arrays: Mapping[str, np.ndarray]) -> dict[str, An
             ``H_hat`` (shapes as in :mod:`uvms_dyn.experiment.record`).
     """
     t = arrays["t"]
-    start, end = scenario.window
+    start, end = scenario.metrics.window
     out: dict[str, Any] = {
         "kind": scenario.kind,
-        "joints": list(scenario.controlled),
-        "control_period_s": scenario.control_period,
+        "joints": list(scenario.arm.controlled),
+        "control_period_s": scenario.simulation.control_period,
         "window_s": [start, end],
     }
     if scenario.kind == "step":
         step = step_metrics(
             t, arrays["eta"], scenario.reference.initial, scenario.reference.target,
-            scenario.steady_window,
+            scenario.metrics.steady_window,
         )  # fmt: skip
         out |= {
-            "steady_window_s": scenario.steady_window,
+            "steady_window_s": scenario.metrics.steady_window,
             "overshoot_deg": step.overshoot.tolist(),
             "steady_state_error_deg": step.steady_state_error.tolist(),
             "steady_state_offset_deg": step.steady_state_offset.tolist(),

@@ -58,7 +58,8 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from uvms_dyn.errors import RunRecordError, ScenarioError
-from uvms_dyn.experiment.scenario import Scenario, scenario_from_mapping
+from uvms_dyn.experiment.build import build_plant
+from uvms_dyn.experiment.scenario import Scenario
 from uvms_dyn.plant.dynamics import Plant
 from uvms_dyn.plant.water import ConstantCurrent
 
@@ -207,7 +208,7 @@ def record_scenario(record: Any) -> Scenario:
         RunRecordError: the record's scenario mapping is not a valid scenario.
     """
     try:
-        return scenario_from_mapping(dict(record.scenario))
+        return Scenario.from_mapping(dict(record.scenario))
     except (ScenarioError, TypeError, ValueError) as exc:
         raise RunRecordError(f"{_where(record)}: its scenario is not valid: {exc}") from None
 
@@ -221,7 +222,7 @@ def decompose(record: Any, plant: Any | None = None) -> Decomposition:
     Args:
         record: The run (:class:`~uvms_dyn.experiment.record.RunRecord`, possibly partial).
         plant: The :class:`~uvms_dyn.plant.dynamics.ActuatedPlant` the run was simulated
-            with; default ``uvms_dyn.experiment.simulate.build_plant`` of the record's scenario
+            with; default :func:`~uvms_dyn.experiment.build.build_plant` of the record's scenario
             (pass it when the run used a plant the scenario cannot describe).
 
     Returns:
@@ -234,8 +235,6 @@ def decompose(record: Any, plant: Any | None = None) -> Decomposition:
     arrays = record_arrays(record)
     scenario = record_scenario(record)
     if plant is None:
-        from uvms_dyn.experiment.simulate import build_plant
-
         plant = build_plant(scenario)
     arm = plant.plant.arm
     if tuple(arm.joint_names) != arrays["joint_names"]:
@@ -247,7 +246,7 @@ def decompose(record: Any, plant: Any | None = None) -> Decomposition:
     held = np.array([j for j in range(arm.nv) if j not in set(columns.tolist())], dtype=int)
     signs = np.array([joint.angle_map.sign for joint in arm.joints])[columns]
     gains = plant.actuators.gains[columns]
-    substeps = round(scenario.control_period / scenario.plant_step)
+    substeps = scenario.simulation.substeps
 
     rows = _dynamics_rows(plant.plant, arrays, columns, held, signs)
     to_volts = signs / gains  # joint-space row [N m] → paper direction [V]

@@ -1,44 +1,36 @@
-"""The run record of one closed-loop simulation, and its directory on disk.
+"""The run record of one closed-loop simulation, written to and read from its run directory.
 
-A run directory (``/work/notes/interfaces.md``) holds:
+A run directory holds:
 
 * ``trajectory.npz`` — the arrays of :data:`ARRAY_FIELDS`, sampled at the controller
   period; read with ``allow_pickle=False``;
 * ``metrics.json`` — the paper metrics of the run (NaN written as null);
 * ``scenario.toml`` — the resolved scenario (every value used) and a ``[provenance]``
-  table (package versions, git revision, seed, command line, date);
+  table (package versions, git revision, seed, command line, date;
+  :mod:`uvms_dyn.experiment.provenance`);
 * ``run.json`` — a small index: controller, scenario, arm URDF, samples, status;
 * figures ``*.png`` (optional).
 
-A directory is written atomically: everything goes into a sibling temporary
-directory that is renamed into place at the end, so a reader never sees half a
-run. An existing directory is refused unless ``force``.
+The directory is written atomically (:func:`uvms_dyn.experiment.atomic.new_directory`):
+a reader never sees half a run, and an existing directory is refused unless ``force``.
 """
 
 from __future__ import annotations
 
-import datetime
+import dataclasses
 import json
 import math
-import os
-import platform
-import shutil
-import subprocess
-import sys
-import tempfile
 import tomllib
-from collections.abc import Callable, Iterator, Mapping
-from contextlib import contextmanager
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from uvms_dyn import assets
 from uvms_dyn.errors import RunRecordError
-from uvms_dyn.experiment.scenario import dump_toml
+from uvms_dyn.experiment.atomic import new_directory
+from uvms_dyn.experiment.schema import toml_text
 
 #: Array fields of ``trajectory.npz``: name → (shape description, unit).
 ARRAY_FIELDS: dict[str, tuple[str, str]] = {
@@ -96,7 +88,8 @@ class RunRecord:
         diverged: Whether the run stopped on divergence.
         status: ``"completed"`` or ``"diverged: <message>"``.
         controller: Controller name.
-        scenario: Resolved scenario mapping (``Scenario.to_mapping()``).
+        scenario: Resolved scenario mapping
+            (:meth:`~uvms_dyn.experiment.scenario.Scenario.to_mapping`).
         provenance: Package versions, git revision, seed, command line, date.
         metrics: The paper metrics of the run (plain JSON-ready data).
         path: The run directory it was loaded from or written to, else None.
@@ -164,50 +157,6 @@ class RunRecord:
         }
 
 
-def provenance(seed: int, command: list[str] | None = None) -> dict[str, Any]:
-    """Where a run came from: package versions, git revision, seed, command line, date.
-
-    Args:
-        seed: The scenario's seed.
-        command: The command line (default ``sys.argv``).
-    """
-    versions = {}
-    for package in ("uvms-dyn", "numpy", "scipy", "pin", "numba", "matplotlib"):
-        try:
-            versions[package] = metadata.version(package)
-        except metadata.PackageNotFoundError:
-            versions[package] = "not installed"
-    return {
-        "seed": seed,
-        "git_revision": _git_revision(),
-        "command": " ".join(sys.argv if command is None else command),
-        "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-        "python": platform.python_version(),
-        "platform": platform.platform(),
-        "packages": versions,
-    }
-
-
-def _git_revision() -> str:
-    """``<commit>`` of the checkout (``-dirty`` with local changes), or ``"unknown"``."""
-    def git(*arguments: str) -> str:
-        return subprocess.run(
-            ["git", *arguments],
-            cwd=assets.PROJECT_ROOT,
-            capture_output=True,
-            text=True,
-            check=True,
-            timeout=10,
-        ).stdout.strip()
-
-    try:
-        commit = git("rev-parse", "HEAD")
-        status = git("status", "--porcelain", "--untracked-files=no")
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-    return f"{commit}-dirty" if status else commit
-
-
 def jsonable(value: Any) -> Any:
     """Plain JSON data: arrays become lists, NaN and inf become None."""
     if isinstance(value, Mapping):
@@ -248,70 +197,16 @@ def write_run(
     target = Path(directory)
     with new_directory(target, force) as staging:
         np.savez(staging / "trajectory.npz", **record.arrays())
-        scenario_text = dump_toml({**record.scenario, "provenance": dict(record.provenance)})
+        scenario_text = toml_text({**record.scenario, "provenance": dict(record.provenance)})
         (staging / "scenario.toml").write_text(scenario_text)
         (staging / "metrics.json").write_text(
             json.dumps(jsonable(record.metrics), indent=2, allow_nan=False) + "\n"
         )
         (staging / "run.json").write_text(json.dumps(record.index(), indent=2) + "\n")
-        written = _with_path(record, target)
+        written = dataclasses.replace(record, path=target)
         if figures is not None:
             figures(written, staging)
     return written
-
-
-@contextmanager
-def new_directory(target: Path, force: bool) -> Iterator[Path]:
-    """Build a directory atomically: yield a staging folder beside ``target``, then move it in.
-
-    On a normal exit the staging folder replaces ``target`` (an existing ``target`` only
-    when ``force``); on any exception it is removed and ``target`` is left as it was.
-
-    Args:
-        target: The directory to create.
-        force: Replace an existing ``target``.
-
-    Raises:
-        RunRecordError: ``target`` exists and ``force`` is false, ``target`` is not a
-            directory, or the parent cannot be written.
-    """
-    if target.exists() and not force:
-        raise RunRecordError(f"{target}: already exists; choose another --out or pass --force")
-    if target.exists() and not target.is_dir():
-        raise RunRecordError(f"{target}: exists and is not a directory")
-    try:
-        target.parent.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
-    except OSError as exc:
-        raise RunRecordError(f"{target}: cannot create the directory: {exc}") from None
-    try:
-        yield staging
-        _move_into_place(staging, target, force)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-
-
-def _move_into_place(staging: Path, target: Path, force: bool) -> None:
-    if not target.exists():
-        try:
-            os.rename(staging, target)
-        except OSError as exc:
-            message = f"{target}: cannot move the new directory into place: {exc}"
-            raise RunRecordError(message) from None
-        return
-    if not force:
-        raise RunRecordError(f"{target}: appeared while writing; not overwritten")
-    old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=target.parent))
-    os.rename(target, old / "previous")
-    os.rename(staging, target)
-    shutil.rmtree(old, ignore_errors=True)
-
-
-def _with_path(record: RunRecord, path: Path) -> RunRecord:
-    fields = {name: getattr(record, name) for name in record.__dataclass_fields__}
-    fields["path"] = path
-    return RunRecord(**fields)
 
 
 def load_run(path: str | Path) -> RunRecord:

@@ -9,8 +9,8 @@ package, like ``import uvms_dyn``, works without it.
 * :class:`MeshcatServer` (:mod:`.server`): a server on 127.0.0.1 that stops for sure.
 * :class:`LiveView` (:mod:`.live`): the simulator's observer.
 * :func:`make_playback`, :func:`playback_from_record`, :func:`load_playback`,
-  :func:`record_playback`, :func:`playback_html`, :func:`write_run_html`
-  (:mod:`.playback`).
+  :func:`record_playback`, :func:`playback_html`, :func:`write_run_html`,
+  :func:`playback_page` (:mod:`.playback`).
 * ``uvms view`` (:mod:`.command`).
 """
 
@@ -21,6 +21,7 @@ from uvms_dyn.viz.playback import (
     make_playback,
     playback_from_record,
     playback_html,
+    playback_page,
     record_playback,
     write_html,
     write_run_html,
@@ -37,6 +38,7 @@ __all__ = [
     "make_playback",
     "playback_from_record",
     "playback_html",
+    "playback_page",
     "record_playback",
     "send_poses",
     "write_html",

@@ -17,12 +17,14 @@ from __future__ import annotations
 import datetime
 import sys
 import time
-from collections.abc import Sequence
 from pathlib import Path
 
-import numpy as np
+from uvms_control import registered
 
 from uvms_dyn.errors import InputError, SimulationInterrupted, SimulationStopped, ViewerError
+from uvms_dyn.experiment.loop import simulate
+from uvms_dyn.experiment.record import write_run
+from uvms_dyn.experiment.scenario import Scenario
 from uvms_dyn.viz.live import LiveView
 from uvms_dyn.viz.playback import (
     load_playback,
@@ -33,23 +35,6 @@ from uvms_dyn.viz.playback import (
 )
 from uvms_dyn.viz.scene import ArmScene
 from uvms_dyn.viz.server import DEFAULT_PORT, MeshcatServer
-
-
-def parse_speed(text: str) -> float | None:
-    """``--speed`` value: a number > 0 (× real time), or ``max`` (as fast as possible → None).
-
-    Raises:
-        InputError: anything else.
-    """
-    if text.strip().lower() == "max":
-        return None
-    try:
-        speed = float(text)
-    except ValueError:
-        speed = float("nan")
-    if not (np.isfinite(speed) and speed > 0.0):
-        raise InputError(f"--speed: expected a number > 0 or 'max', got {text!r}")
-    return speed
 
 
 def view_run(run_dir: str | Path, html: str | Path | None, speed: float | None,
@@ -80,28 +65,24 @@ def view_run(run_dir: str | Path, html: str | Path | None, speed: float | None,
 
 
 def view_live(
-    scenario_path: str,
+    scenario: Scenario,
     controller: str | None,
     speed: float | None,
     html: str | Path | None = None,
     out: str | Path | None = None,
     force: bool = False,
-    overrides: Sequence[str] = (),
-    duration: float | None = None,
     wait: bool = True,
     port: int = DEFAULT_PORT,
 ) -> int:
     """Simulate a scenario with one controller and draw it live.
 
     Args:
-        scenario_path: Scenario file or shipped scenario name.
+        scenario: The scenario.
         controller: Controller name; default: the scenario's first controller.
         speed: Simulated seconds per wall-clock second, or None (as fast as possible).
         html: Also write the run's standalone playback page here.
         out: Keep the run in this new directory.
         force: Replace an existing ``out``.
-        overrides: ``key=value`` scenario overrides.
-        duration: Override of the simulated time [s].
         wait: Wait for a browser before simulating.
         port: First HTTP port to try.
 
@@ -109,29 +90,17 @@ def view_live(
         0, or 2 when the viewer failed (the run is kept; the message says where).
 
     Raises:
-        ScenarioError, ControllerError: invalid scenario or controller.
+        ScenarioError: no controller given and the scenario names none.
+        ControllerError: an unknown controller.
         SimulationDiverged: the run diverged (kept when ``out`` is given).
         SimulationInterrupted: Ctrl-C during the run (the partial run is kept, in ``out``
             or a new ``runs/view-…`` directory).
         ViewerError: meshcat is missing, no free port, or the server did not start.
     """
-    from uvms_control import registered
-
-    from uvms_dyn.experiment.record import write_run
-    from uvms_dyn.experiment.scenario import load_scenario, with_duration
-    from uvms_dyn.experiment.simulate import simulate
-    from uvms_dyn.plant.water import make_current
-
-    scenario = load_scenario(scenario_path, overrides)
-    if duration is not None:
-        scenario = with_duration(scenario, duration)
-    if controller is None:
-        if not scenario.controllers:
-            raise InputError(f"{scenario.path}: the scenario names no controller; pass -c NAME")
-        controller = scenario.controllers[0].name
+    controller = controller or scenario.controller_names()[0]
     registered(controller)  # an unknown name fails before the server starts
-    current = make_current(scenario.current_model, dict(scenario.current_params))
-    scene = ArmScene(scenario.arm, current=current.velocity(0.0))
+    current = scenario.water.current.build()
+    scene = ArmScene(scenario.arm.model, current=current.velocity(0.0))
     stopped: SimulationStopped | None = None
     with MeshcatServer(port=port) as server:
         vis = server.visualizer

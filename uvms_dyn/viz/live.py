@@ -1,6 +1,6 @@
 """Live view: draw the arm in a running meshcat server while the simulation runs.
 
-:class:`LiveView` is the simulator's observer (:data:`uvms_dyn.experiment.simulate.Observer`):
+:class:`LiveView` is the simulator's observer (:data:`uvms_dyn.experiment.loop.Observer`):
 ``simulate(..., observer=LiveView(...))`` calls it at every controller sample
 with ``(t, q, q_des)``. It paces the simulation to real time × ``speed`` (or
 lets it run as fast as it can) and makes at most ``fps`` frames per wall-clock

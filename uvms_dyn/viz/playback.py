@@ -9,8 +9,9 @@ second and turns the scene's node transforms into meshcat keyframes (the
 browser interpolates between them), so the page plays at real time × ``speed``
 with the claw-tip trail growing as the arm moves. :func:`playback_html`
 returns a page that plays from ``file://`` with no server
-(:func:`uvms_dyn.viz.backend.standalone_html`); :func:`write_run_html` is the
-one call for ``uvms run … --html`` and ``uvms reproduce``.
+(:func:`uvms_dyn.viz.backend.standalone_html`); :func:`write_run_html` writes it for a
+run directory, and :func:`playback_page` (the one call of ``uvms run … --html`` and
+``uvms reproduce``) turns a viewer failure into a line of the log.
 """
 
 from __future__ import annotations
@@ -373,3 +374,18 @@ def write_run_html(run_dir: str | Path, html_path: str | Path, speed: float = 1.
     """
     playback, arm = load_playback(run_dir)
     return write_html(html_path, playback_html(ArmScene(arm), playback, speed))
+
+
+def playback_page(run_dir: Path) -> str:
+    """Write ``run_dir/playback.html`` (:func:`write_run_html`) and say what happened.
+
+    A viewer failure (e.g. meshcat missing) is reported in the returned line and the run
+    directory is kept as it is.
+
+    Returns:
+        One line for the log: the page's path, or why there is none.
+    """
+    try:
+        return f"playback page {write_run_html(run_dir, run_dir / 'playback.html')}"
+    except ViewerError as exc:
+        return f"no playback page ({exc})"

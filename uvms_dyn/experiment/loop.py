@@ -22,230 +22,40 @@ actuator torque, H_true = U − η̈ (eq. 4) and the controller's Ĥ, ρ̂, s.
 
 A run stops with :class:`~uvms_dyn.errors.SimulationDiverged` when the state
 becomes non-finite, a joint leaves its limits by more than
-``scenario.divergence_margin`` degrees, or a controlled joint's command stays
-saturated for longer than ``scenario.saturation_time`` seconds; the exception
+``simulation.divergence_margin`` degrees, or a controlled joint's command stays
+saturated for longer than ``simulation.saturation_time`` seconds; the exception
 carries the partial record (marked diverged). Ctrl-C stops it with
 :class:`~uvms_dyn.errors.SimulationInterrupted`, also carrying the partial record.
-
-The ``computed_torque`` oracle gets the plant itself, through
-:class:`PaperUnitsPlant` (paper units, held joints at their hold angle).
+The plant, the sensor and the controller come from :mod:`uvms_dyn.experiment.build`
+and :mod:`uvms_dyn.experiment.sensor`; a progress bar (``tqdm``) shows on a terminal.
 """
 
 from __future__ import annotations
 
 import math
 import sys
-import time
 from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Any, TextIO
+from typing import Any
 
 import numpy as np
-from uvms_control import Reference, make_controller, registered
+from tqdm import tqdm
+from uvms_control import Reference
 
-from uvms_dyn.errors import (
-    ControllerError,
-    InputError,
-    ScenarioError,
-    SimulationDiverged,
-    SimulationInterrupted,
-)
-from uvms_dyn.experiment.record import RunRecord, provenance
+from uvms_dyn.errors import SimulationDiverged, SimulationInterrupted
+from uvms_dyn.experiment.build import build_plant, make_controller_for, preset_name
+from uvms_dyn.experiment.provenance import provenance
+from uvms_dyn.experiment.record import RunRecord
 from uvms_dyn.experiment.scenario import Scenario
+from uvms_dyn.experiment.sensor import Sensor
 from uvms_dyn.metrics import run_metrics
-from uvms_dyn.plant.actuator import ActuatorBank
-from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
+from uvms_dyn.plant.dynamics import ActuatedPlant
 from uvms_dyn.plant.integrate import rk4_step
-from uvms_dyn.plant.water import Water, make_current
 
 Observer = Callable[[float, np.ndarray, np.ndarray], None]
 """``observer(t [s], q (nv,) [rad], q_des (nv,) [rad])``, called at every controller sample."""
 
-_PROGRESS_MIN_DURATION = 5.0
-"""Runs shorter than this (simulated seconds) show no progress line."""
-
-
-# --------------------------------------------------------------------------- building blocks
-
-
-def build_plant(scenario: Scenario) -> ActuatedPlant:
-    """The scenario's plant: arm, water, current and actuators (with their overrides).
-
-    Raises:
-        ScenarioError: the actuator or current parameters are rejected by the plant.
-    """
-    arm = scenario.arm
-    params = dict(scenario.current_params)
-    try:
-        current = make_current(scenario.current_model, params)
-        water = Water.from_arm(arm, scenario.density, scenario.gravity, current)
-        overrides = {joint: dict(scenario.actuator_overrides) for joint in arm.joint_names}
-        bank = ActuatorBank(arm, scenario.plant_step, scenario.actuator_model, overrides)
-    except InputError as exc:
-        raise ScenarioError(f"{scenario.path}: {exc}") from None
-    return ActuatedPlant(Plant(arm, water), bank)
-
-
-@dataclass
-class Sensor:
-    """What the controller measures: the true paper angles and rates, plus noise and quantisation.
-
-    Attributes:
-        noise: Angle noise standard deviation [deg] (0: none).
-        rate_noise: Rate noise standard deviation [deg/s] (0: none).
-        quantisation: Angle quantisation step [deg] (0: none); angles are rounded to it.
-        rng: The seeded generator of the noise.
-    """
-
-    noise: float
-    rate_noise: float
-    quantisation: float
-    rng: np.random.Generator
-
-    @classmethod
-    def from_scenario(cls, scenario: Scenario) -> Sensor:
-        """The scenario's sensor; its own random stream (seed, 1), apart from the current's."""
-        return cls(
-            scenario.sensor_noise,
-            scenario.sensor_rate_noise,
-            scenario.sensor_quantisation,
-            np.random.default_rng([scenario.seed, 1]),
-        )
-
-    def measure(self, eta: np.ndarray, eta_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Measured (η [deg], η̇ [deg/s]) from the true values, each shape (n,)."""
-        if self.noise > 0.0:
-            eta = eta + self.rng.normal(0.0, self.noise, eta.shape)
-        if self.quantisation > 0.0:
-            eta = np.round(eta / self.quantisation) * self.quantisation
-        if self.rate_noise > 0.0:
-            eta_dot = eta_dot + self.rng.normal(0.0, self.rate_noise, eta_dot.shape)
-        return eta, eta_dot
-
-
-class PaperUnitsPlant:
-    """The true plant seen in paper coordinates of the controlled joints (the oracle's model).
-
-    With η_c = S·degrees(q_c) + offset (S the diagonal of angle-map signs) and the
-    torque τ_η = S·τ_q conjugate to the paper direction, M q̈ + b = τ restricted to
-    the controlled rows, with the held joints at their hold angle and at rest, is
-
-        mass_matrix(η) = (π/180)·S M_cc S  [N m per deg/s²]
-        bias(η, η̇) = S·(b_c + (B_h + c_v) q̇_c + c_c tanh(q̇_c/q̇_s))  [N m]
-
-    where B_h q̇ is the valve's hydraulic damping (the part of the valve a static gain
-    τ = λU misses) and c_v, c_c its joint friction (all 0 for the ``ideal`` and ``lag``
-    actuators). Dead time, deadband, saturation and spool lag are not in the model
-    (the oracle compensates the deadband itself).
-
-    Args:
-        plant: The plant.
-        scenario: Its scenario (controlled joints and hold angles).
-    """
-
-    def __init__(self, plant: ActuatedPlant, scenario: Scenario):
-        arm = scenario.arm
-        self._plant = plant.plant
-        self._columns = np.array([arm.joint_index(name) for name in scenario.controlled])
-        self._signs = np.array([arm.joints[j].angle_map.sign for j in self._columns])
-        self._offsets = np.array([arm.joints[j].angle_map.offset for j in self._columns])
-        held = {arm.joint_index(name): angle for name, angle in scenario.hold_angles.items()}
-        self._q = np.zeros(arm.nv)
-        for index, angle in held.items():
-            self._q[index] = float(arm.joints[index].angle_map.to_joint(angle))
-        self._v = np.zeros(arm.nv)
-        valve = [p if p.model == "valve" else None for p in plant.actuators.params]
-        linear = [p.pressure_gain + p.viscous if p else 0.0 for p in valve]
-        self._damping = np.array(linear)[self._columns]
-        self._coulomb = np.array([p.coulomb if p else 0.0 for p in valve])[self._columns]
-        self._coulomb_scale = np.array([p.velocity_scale if p else 1.0 for p in valve])[
-            self._columns
-        ]
-
-    def _state(self, eta: np.ndarray, eta_dot: np.ndarray | None) -> None:
-        self._q[self._columns] = np.radians(self._signs * (np.asarray(eta) - self._offsets))
-        self._v[:] = 0.0
-        if eta_dot is not None:
-            self._v[self._columns] = np.radians(self._signs * np.asarray(eta_dot))
-
-    def mass_matrix(self, eta: np.ndarray) -> np.ndarray:
-        """M(η) [N m per deg/s²], shape (n, n), for η [deg] shape (n,)."""
-        self._state(eta, None)
-        mass = self._plant.mass_matrix(self._q)[np.ix_(self._columns, self._columns)]
-        return math.radians(1.0) * (self._signs[:, None] * mass * self._signs[None, :])
-
-    def bias(self, eta: np.ndarray, eta_dot: np.ndarray) -> np.ndarray:
-        """b(η, η̇) [N m], shape (n,), for η [deg] and η̇ [deg/s], each shape (n,)."""
-        self._state(eta, eta_dot)
-        bias = self._plant.bias(self._q, self._v)[self._columns]
-        rate = self._v[self._columns]
-        friction = self._coulomb * np.tanh(rate / self._coulomb_scale)
-        return self._signs * (bias + self._damping * rate + friction)
-
-
-def make_controller_for(
-    scenario: Scenario, name: str, plant: ActuatedPlant, preset: str | None = None
-) -> Any:
-    """Build controller ``name`` with the scenario's preset and parameters.
-
-    ``computed_torque`` is handed :class:`PaperUnitsPlant`, the actuator gains λ and the valve
-    deadbands U₀ of the controlled joints.
-
-    Args:
-        scenario: The scenario.
-        name: Controller name.
-        plant: The scenario's plant.
-        preset: Overrides the scenario's preset for this controller.
-
-    Raises:
-        ControllerError: unknown controller, preset or parameter.
-    """
-    choice = scenario.controller(name)
-    entry = registered(name)
-    context: dict[str, Any] = {}
-    if "model" in entry.context_arguments:
-        context["model"] = PaperUnitsPlant(plant, scenario)
-    columns = [scenario.arm.joint_index(joint) for joint in scenario.controlled]
-    if "actuator_gain" in entry.context_arguments:
-        context["actuator_gain"] = plant.actuators.gains[columns]
-    if "actuator_deadband" in entry.context_arguments:
-        # The deadband acts only in the valve model.
-        deadbands = [p.deadband if p.model == "valve" else 0.0 for p in plant.actuators.params]
-        context["actuator_deadband"] = np.array(deadbands)[columns]
-    return make_controller(
-        name,
-        scenario.n,
-        scenario.control_period,
-        preset if preset is not None else choice.preset,
-        **dict(choice.params),
-        **context,
-    )
-
-
-class _Progress:
-    """A one-line progress report on a terminal, at most five updates per second."""
-
-    def __init__(self, label: str, duration: float, stream: TextIO | None):
-        self.label = label
-        self.duration = duration
-        self.stream = stream
-        self.next_update = 0.0
-
-    def update(self, t: float) -> None:
-        if self.stream is None:
-            return
-        now = time.monotonic()
-        if now < self.next_update:
-            return
-        self.next_update = now + 0.2
-        fraction = t / self.duration
-        self.stream.write(f"\r{self.label}: {100 * fraction:5.1f} %  t = {t:8.2f} s")
-        self.stream.flush()
-
-    def close(self) -> None:
-        if self.stream is not None:
-            self.stream.write("\r" + " " * (len(self.label) + 32) + "\r")
-            self.stream.flush()
+PROGRESS_MIN_DURATION = 5.0
+"""Runs shorter than this (simulated seconds) show no progress bar unless asked."""
 
 
 # --------------------------------------------------------------------------- the loop
@@ -281,6 +91,7 @@ def simulate(
     observer: Observer | None = None,
     progress: bool | None = None,
     command: list[str] | None = None,
+    plant: ActuatedPlant | None = None,
 ) -> RunRecord:
     """Run one controller on one scenario.
 
@@ -290,9 +101,11 @@ def simulate(
         preset: Overrides the scenario's preset for this controller.
         observer: Called at every controller sample with (t [s], q [rad] shape (nv,),
             q_des [rad] shape (nv,)) (live views).
-        progress: Show a progress line on stderr; default: when stderr is a terminal
-            and the run is longer than a few seconds.
+        progress: Show a progress bar on stderr; default: when stderr is a terminal
+            and the run lasts at least :data:`PROGRESS_MIN_DURATION`.
         command: Command line for the provenance (default ``sys.argv``).
+        plant: The plant to run on, for a plant the scenario cannot describe (default:
+            :func:`~uvms_dyn.experiment.build.build_plant` of the scenario).
 
     Returns:
         The run record, with its metrics.
@@ -304,22 +117,23 @@ def simulate(
         ControllerError: unknown controller, preset or parameter.
         ScenarioError: the plant rejects the scenario's actuator or current parameters.
     """
-    arm = scenario.arm
-    plant = build_plant(scenario)
+    arm = scenario.arm.model
+    simulation = scenario.simulation
+    plant = build_plant(scenario) if plant is None else plant
     ctrl = make_controller_for(scenario, controller, plant, preset)
     sensor = Sensor.from_scenario(scenario)
     nv, n = arm.nv, scenario.n
-    h, period = scenario.plant_step, scenario.control_period
-    substeps = round(period / h)
-    samples = round(scenario.duration / period) + 1
-    columns = np.array([arm.joint_index(name) for name in scenario.controlled])
-    held = np.array([arm.joint_index(name) for name in scenario.hold_angles], dtype=int)
+    h, period = simulation.plant_step, simulation.control_period
+    substeps = simulation.substeps
+    samples = round(simulation.duration / period) + 1
+    columns = np.array([arm.joint_index(name) for name in scenario.arm.controlled])
+    held = np.array([arm.joint_index(name) for name in scenario.hold.angles], dtype=int)
     signs = np.array([joint.angle_map.sign for joint in arm.joints])
     u_max = np.array([p.voltage_max for p in plant.actuators.params])
     limits = np.array([[joint.lower, joint.upper] for joint in arm.joints])
-    margin = math.radians(scenario.divergence_margin)
+    margin = math.radians(simulation.divergence_margin)
 
-    eta_hold = np.array([scenario.hold_angles[arm.joint_names[j]] for j in held])
+    eta_hold = np.array([scenario.hold.angles[arm.joint_names[j]] for j in held])
     eta0 = np.empty(nv)
     eta0[columns] = scenario.reference.initial
     eta0[held] = eta_hold
@@ -331,10 +145,18 @@ def simulate(
 
     log = _Log(samples, nv, n)
     saturated_since = np.full(n, np.nan)
-    stream = sys.stderr if progress or (progress is None and sys.stderr.isatty()) else None
-    if scenario.duration < _PROGRESS_MIN_DURATION and progress is None:
-        stream = None
-    bar = _Progress(f"{scenario.name} / {controller}", scenario.duration, stream)
+    if progress is None:
+        progress = sys.stderr.isatty() and simulation.duration >= PROGRESS_MIN_DURATION
+    bar = tqdm(
+        desc=f"{scenario.name} / {controller}",
+        total=simulation.duration,
+        unit="s",
+        bar_format="{desc}: {percentage:5.1f} % |{bar}| t = {n:.2f} s of {total:g} s",
+        file=sys.stderr,
+        mininterval=0.2,
+        leave=False,
+        disable=not progress,
+    )
     failure: str | None = None
     interrupted = False
     full_command = np.zeros(nv)
@@ -353,7 +175,7 @@ def simulate(
             u = ctrl(t, eta_m, eta_dot_m, Reference(*ref))
             full_command[columns] = u
             full_command[held] = np.clip(
-                scenario.hold_gain * (eta_hold - eta_true[held]), -u_max[held], u_max[held]
+                scenario.hold.gain * (eta_hold - eta_true[held]), -u_max[held], u_max[held]
             )
             signed = signs * full_command
             delayed = delay.push(signed)
@@ -375,7 +197,7 @@ def simulate(
                 if step:
                     delayed = delay.push(signed)
                 y = rk4_step(derivative, t + step * h, y, h, delayed)
-            bar.update(t + period)
+            bar.update(period)
     except KeyboardInterrupt:
         interrupted = True
         failure = f"stopped by Ctrl-C at t = {t:.3f} s; {log.count} samples kept"
@@ -438,13 +260,14 @@ def _check_saturation(
     start = saturated & np.isnan(saturated_since)
     saturated_since[start] = t
     lasting = t - saturated_since
-    worst = np.flatnonzero(lasting > scenario.saturation_time)
+    limit = scenario.simulation.saturation_time
+    worst = np.flatnonzero(lasting > limit)
     if worst.size:
         j = int(worst[0])
         return (
             f"diverged at t = {t:.4f} s: joint {names[columns[j]]!r} saturated at "
             f"U = {u[j]:+.3f} V since t = {saturated_since[j]:.4f} s "
-            f"(limit {scenario.saturation_time:g} s)"
+            f"(limit {limit:g} s)"
         )
     return None
 
@@ -496,8 +319,8 @@ def _finish(
     if failure is None:
         metrics = run_metrics(scenario, arrays)
     return RunRecord(
-        joint_names=np.array(scenario.arm.joint_names),
-        controlled_joints=np.array(scenario.controlled),
+        joint_names=np.array(scenario.arm.model.joint_names),
+        controlled_joints=np.array(scenario.arm.controlled),
         H_true=arrays["U"] - arrays["eta_ddot"],
         diverged=failure is not None and not interrupted,
         status="completed"
@@ -506,22 +329,10 @@ def _finish(
         controller=controller,
         scenario=scenario.to_mapping(),
         provenance={
-            **provenance(scenario.seed, command),
+            **provenance(scenario.simulation.seed, command),
             "controller": controller,
-            "preset": _preset_name(ctrl),
+            "preset": preset_name(ctrl),
         },
         metrics=metrics,
         **arrays,
     )
-
-
-def _preset_name(ctrl: Any) -> str:
-    """The controller's parameters as the name of the preset they equal, else "custom"."""
-    try:
-        entry = registered(ctrl.name)
-    except ControllerError:
-        return "custom"
-    for name, params in entry.presets.items():
-        if params == ctrl.params:
-            return name
-    return "custom"

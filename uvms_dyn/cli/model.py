@@ -1,0 +1,131 @@
+"""``uvms model [URDF] [--json]``: a per-link and per-joint summary of an arm."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+from uvms_dyn.plant.arm import ArmModel, load_arm
+
+
+def add_parser(commands: Any) -> None:
+    """Add the ``model`` sub-command to the ``uvms`` sub-parsers."""
+    parser = commands.add_parser("model", help="summarise an arm (links, joints, actuators)")
+    parser.add_argument("urdf", nargs="?", default=None,
+                        help="URDF file (default: the shipped arm)")  # fmt: skip
+    parser.add_argument("--json", action="store_true",
+                        help="print JSON with keys links and joints")  # fmt: skip
+    parser.set_defaults(execute=execute)
+
+
+def execute(args: argparse.Namespace) -> int:
+    """Print the summary of ``args.urdf`` (as JSON with ``--json``)."""
+    summary = model_summary(load_arm(args.urdf))
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        _print_model_summary(summary)
+    return 0
+
+
+def model_summary(arm: ArmModel) -> dict[str, Any]:
+    """Per-link and per-joint summary of an arm, as plain JSON-ready data.
+
+    Returns:
+        ``{"robot", "file", "environment", "links": [...], "joints": [...]}``;
+        each link and joint is a dict with a ``name`` field. Links: rigid mass
+        [kg], envelope length [m], displaced volume [m³], buoyancy ρgV [N], net
+        weight in water (m − ρV)g [N], added-mass diagonal in the hydro frame.
+        Joints: limits in paper degrees, angle map and actuator parameters.
+    """
+    env = arm.environment
+    links = []
+    for link in arm.links:
+        buoyancy = env.density * env.gravity * link.volume
+        links.append(
+            {
+                "name": link.link,
+                "joint": link.joint,
+                "mass_kg": link.link_mass,
+                "length_m": link.length,
+                "radius_m": link.radius,
+                "volume_m3": link.volume,
+                "buoyancy_N": buoyancy,
+                "net_weight_in_water_N": link.link_mass * env.gravity - buoyancy,
+                "added_mass_diagonal": [float(x) for x in link.added_mass.diagonal()],
+                "source": link.source,
+            }
+        )
+    joints = []
+    for joint in arm.joints:
+        low, high = joint.paper_limits
+        actuator = joint.actuator
+        joints.append(
+            {
+                "name": joint.name,
+                "index": joint.index,
+                "paper_limits_deg": [low, high],
+                "angle_map": {"sign": joint.angle_map.sign, "offset_deg": joint.angle_map.offset},
+                "actuator": {
+                    "model": actuator.model,
+                    "voltage_max_V": actuator.voltage_max,
+                    "deadband_V": actuator.deadband,
+                    "dead_time_s": actuator.dead_time,
+                    "spool_time_constant_s": actuator.spool_time_constant,
+                    "no_load_speed_rad_s": actuator.no_load_speed,
+                    "pressure_gain_Nms_rad": actuator.pressure_gain,
+                    "torque_max_Nm": actuator.torque_max,
+                    "viscous_Nms_rad": actuator.viscous,
+                    "coulomb_Nm": actuator.coulomb,
+                    "gain_Nm_per_V": actuator.gain,
+                },
+            }
+        )
+    return {
+        "robot": arm.name,
+        "file": str(arm.path),
+        "environment": {
+            "density_kg_m3": env.density,
+            "gravity_m_s2": env.gravity,
+            "current_m_s": [float(x) for x in env.current],
+        },
+        "links": links,
+        "joints": joints,
+    }
+
+
+def _print_model_summary(summary: dict[str, Any]) -> None:
+    env = summary["environment"]
+    print(f"{summary['robot']}  ({summary['file']})")
+    print(
+        f"water {env['density_kg_m3']:g} kg/m^3, g {env['gravity_m_s2']:g} m/s^2, "
+        f"current {env['current_m_s']} m/s"
+    )
+    print()
+    print(
+        f"{'link':<12}{'mass kg':>9}{'len m':>8}{'vol L':>8}{'buoy N':>9}{'net N':>8}"
+        "   added-mass diagonal [kg kg kg kgm2 kgm2 kgm2]"
+    )
+    for link in summary["links"]:
+        diagonal = " ".join(f"{x:6.3f}" for x in link["added_mass_diagonal"])
+        print(
+            f"{link['name']:<12}{link['mass_kg']:9.3f}{link['length_m']:8.3f}"
+            f"{1000 * link['volume_m3']:8.3f}{link['buoyancy_N']:9.2f}"
+            f"{link['net_weight_in_water_N']:8.2f}   {diagonal}"
+        )
+    print()
+    print(
+        f"{'joint':<10}{'paper range deg':>18}{'map':>12}{'model':>7}{'Umax V':>8}{'U0 V':>6}"
+        f"{'Td s':>6}{'Ts s':>6}{'Kv r/s':>8}{'Bh':>8}{'tmax Nm':>9}{'lam Nm/V':>9}"
+    )
+    for joint in summary["joints"]:
+        low, high = joint["paper_limits_deg"]
+        mapping = f"{joint['angle_map']['sign']:+.0f}q{joint['angle_map']['offset_deg']:+g}"
+        a = joint["actuator"]
+        print(
+            f"{joint['name']:<10}{f'[{low:g}, {high:g}]':>18}{mapping:>12}{a['model']:>7}"
+            f"{a['voltage_max_V']:8g}{a['deadband_V']:6g}{a['dead_time_s']:6g}"
+            f"{a['spool_time_constant_s']:6g}{a['no_load_speed_rad_s']:8g}"
+            f"{a['pressure_gain_Nms_rad']:8g}{a['torque_max_Nm']:9g}{a['gain_Nm_per_V']:9.3f}"
+        )

@@ -1,0 +1,32 @@
+"""``uvms reproduce``: the paper's Tables 2-5 and Figs. 3-5 in simulation, beside the paper's."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from uvms_dyn.reproduce.report import reproduce
+
+
+def add_parser(commands: Any) -> None:
+    """Add the ``reproduce`` sub-command (``commands``: what ``add_subparsers`` returned)."""
+    parser = commands.add_parser(
+        "reproduce", help="the paper's Tables 2-5 and Figs. 3-5 in simulation, beside the paper's"
+    )
+    parser.add_argument("--out", default="reproduce", metavar="DIR",
+                        help="new folder for report.md, figures and runs (default ./reproduce)")
+    parser.add_argument("--force", action="store_true", help="replace an existing --out")
+    parser.add_argument("--quick", action="store_true",
+                        help="seconds-long runs: a smoke test of the pipeline, not results")
+    parser.add_argument("--jobs", type=int, metavar="N",
+                        help="worker processes (default: one per CPU core, at most 4)")
+    parser.set_defaults(execute=execute)  # fmt: skip
+
+
+def execute(args: argparse.Namespace) -> int:
+    """Run the experiments, write the report folder, print the report."""
+    text, _ = reproduce(args.out, quick=args.quick, force=args.force, jobs=args.jobs)
+    print(text)
+    print(f"report written to {Path(args.out) / 'report.md'}")
+    return 0

@@ -1,0 +1,88 @@
+"""``uvms run SCENARIO [-c NAME …]``: run controllers on a scenario and print their metrics.
+
+Without ``-c`` the scenario's own controllers run. ``--out DIR`` writes one run directory
+per controller (with ``run.png``; ``--html`` adds a standalone playback page). Exit
+status 0, 1 when a run diverged (its partial run is kept), 130 on Ctrl-C.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+from uvms_dyn.analysis.figures import run_figure
+from uvms_dyn.cli.common import add_scenario_arguments, scenario_of
+from uvms_dyn.errors import InputError, SimulationDiverged, SimulationInterrupted
+from uvms_dyn.experiment.loop import simulate
+from uvms_dyn.experiment.record import RunRecord, write_run
+from uvms_dyn.viz.playback import playback_page
+
+
+def add_parser(commands: Any) -> None:
+    """Add the ``run`` sub-command (``commands``: what ``add_subparsers`` returned)."""
+    parser = commands.add_parser("run", help="run a scenario with one or more controllers")
+    parser.add_argument("scenario",
+                        help="scenario file, or the name of a shipped one (paper_sine)")
+    parser.add_argument("-c", "--controller", action="append", metavar="NAME",
+                        help="controller (repeatable; default: the scenario's controllers)")
+    parser.add_argument("--preset",
+                        help="parameter preset for every controller (e.g. paper, sim)")
+    parser.add_argument("--out", metavar="DIR",
+                        help="write one run directory per controller here")
+    parser.add_argument("--force", action="store_true", help="replace existing run directories")
+    parser.add_argument("--html", action="store_true",
+                        help="also write playback.html, a standalone page, into each run directory")
+    add_scenario_arguments(parser)
+    parser.set_defaults(execute=execute)  # fmt: skip
+
+
+def execute(args: argparse.Namespace) -> int:
+    """Run every controller; print the metrics of each completed run."""
+    scenario = scenario_of(args.scenario, args)
+    controllers = scenario.controller_names(args.controller or ())
+    out = Path(args.out) if args.out else None
+    if args.html and out is None:
+        raise InputError("--html writes playback.html into each run directory: give --out DIR")
+    diverged = False
+    for name in controllers:
+        try:
+            record = simulate(scenario, name, preset=args.preset)
+        except SimulationDiverged as exc:
+            diverged = True
+            print(f"{name}: {exc}", file=sys.stderr)
+            record = exc.record
+        except SimulationInterrupted as exc:
+            kept = ""
+            if out is not None and exc.record is not None:
+                partial = write_run(exc.record, out / name, force=args.force)
+                kept = f"; partial run written to {partial.path}"
+            print(f"{name}: {exc}{kept}", file=sys.stderr)
+            return 130
+        if out is not None and record is not None:
+            record = write_run(record, out / name, force=args.force, figures=run_figure)
+            print(f"{name}: run written to {record.path}")
+            if args.html:
+                print(f"{name}: {playback_page(record.path)}")
+        if record is not None and not record.diverged:
+            print(metrics_table(record))
+    return 1 if diverged else 0
+
+
+def metrics_table(record: RunRecord) -> str:
+    """A plain-text table of one run's metrics: one row per metric, one column per joint."""
+    metrics = record.metrics
+    joints = [str(j) for j in metrics.get("joints", record.controlled_joints)]
+    preset = record.provenance.get("preset", "?")
+    lines = [
+        f"{record.scenario_name} / {record.controller} (preset {preset}): {record.status}, "
+        f"{record.t[-1]:g} s, window {metrics.get('window_s')} s, "
+        f"Ts {metrics.get('control_period_s')} s",
+        f"{'metric':<26}" + "".join(f"{j:>12}" for j in joints),
+    ]
+    for key, value in metrics.items():
+        if isinstance(value, list) and len(value) == len(joints) and key != "joints":
+            cells = "".join(f"{'nan' if v is None else format(float(v), '.4g'):>12}" for v in value)
+            lines.append(f"{key:<26}{cells}")
+    return "\n".join(lines) + "\n"

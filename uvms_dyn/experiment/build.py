@@ -1,0 +1,95 @@
+"""Building a run from a scenario: its plant, and a controller wired to it.
+
+:func:`build_plant` assembles the arm, the water with its current and the actuators
+with the scenario's overrides; :func:`make_controller_for` builds a controller with
+the scenario's preset and parameters and hands the context arguments a controller
+asks for (the oracle's model, the actuator gains λ and valve deadbands U₀ of the
+controlled joints). :func:`preset_name` names the preset a controller's parameters
+equal, for the run's provenance.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from uvms_control import make_controller, registered
+
+from uvms_dyn.errors import ControllerError, InputError, ScenarioError
+from uvms_dyn.experiment.oracle import PaperUnitsPlant
+from uvms_dyn.experiment.scenario import Scenario
+from uvms_dyn.plant.actuator import ActuatorBank
+from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
+from uvms_dyn.plant.water import Water
+
+
+def build_plant(scenario: Scenario) -> ActuatedPlant:
+    """The scenario's plant: arm, water, current and actuators (with their overrides).
+
+    Raises:
+        ScenarioError: the actuator or current parameters are rejected by the plant.
+    """
+    arm = scenario.arm.model
+    water = scenario.water
+    try:
+        current = water.current.build()
+        fluid = Water.from_arm(arm, water.density, water.gravity, current)
+        overrides = {joint: scenario.actuator.overrides for joint in arm.joint_names}
+        bank = ActuatorBank(
+            arm, scenario.simulation.plant_step, scenario.actuator.model, overrides
+        )
+    except InputError as exc:
+        raise ScenarioError(f"{scenario.path}: {exc}") from None
+    return ActuatedPlant(Plant(arm, fluid), bank)
+
+
+def make_controller_for(
+    scenario: Scenario, name: str, plant: ActuatedPlant, preset: str | None = None
+) -> Any:
+    """Build controller ``name`` with the scenario's preset and parameters.
+
+    ``computed_torque`` is handed :class:`~uvms_dyn.experiment.oracle.PaperUnitsPlant`, the
+    actuator gains λ and the valve deadbands U₀ of the controlled joints.
+
+    Args:
+        scenario: The scenario.
+        name: Controller name.
+        plant: The scenario's plant.
+        preset: Overrides the scenario's preset for this controller.
+
+    Raises:
+        ControllerError: unknown controller, preset or parameter.
+    """
+    choice = scenario.controllers.choice(name)
+    entry = registered(name)
+    context: dict[str, Any] = {}
+    if "model" in entry.context_arguments:
+        context["model"] = PaperUnitsPlant(plant, scenario)
+    arm = scenario.arm.model
+    columns = [arm.joint_index(joint) for joint in scenario.arm.controlled]
+    if "actuator_gain" in entry.context_arguments:
+        context["actuator_gain"] = plant.actuators.gains[columns]
+    if "actuator_deadband" in entry.context_arguments:
+        # The deadband acts only in the valve model.
+        deadbands = [p.deadband if p.model == "valve" else 0.0 for p in plant.actuators.params]
+        context["actuator_deadband"] = np.array(deadbands)[columns]
+    return make_controller(
+        name,
+        scenario.n,
+        scenario.simulation.control_period,
+        preset if preset is not None else choice.preset,
+        **dict(choice.params),
+        **context,
+    )
+
+
+def preset_name(controller: Any) -> str:
+    """The controller's parameters as the name of the preset they equal, else ``"custom"``."""
+    try:
+        entry = registered(controller.name)
+    except ControllerError:
+        return "custom"
+    for name, params in entry.presets.items():
+        if params == controller.params:
+            return name
+    return "custom"

@@ -1,0 +1,75 @@
+"""The computed-torque oracle's model: the true plant seen in paper units of the controlled joints.
+
+``computed_torque`` is the one controller handed a model of the plant. It gets the
+plant itself through :class:`PaperUnitsPlant`: the controlled rows of the joint-space
+dynamics in paper degrees, with the held joints at their hold angle and at rest.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from uvms_dyn.experiment.scenario import Scenario
+from uvms_dyn.plant.dynamics import ActuatedPlant
+
+
+class PaperUnitsPlant:
+    """The true plant seen in paper coordinates of the controlled joints (the oracle's model).
+
+    With η_c = S·degrees(q_c) + offset (S the diagonal of angle-map signs) and the
+    torque τ_η = S·τ_q conjugate to the paper direction, M q̈ + b = τ restricted to
+    the controlled rows, with the held joints at their hold angle and at rest, is
+
+        mass_matrix(η) = (π/180)·S M_cc S  [N m per deg/s²]
+        bias(η, η̇) = S·(b_c + (B_h + c_v) q̇_c + c_c tanh(q̇_c/q̇_s))  [N m]
+
+    where B_h q̇ is the valve's hydraulic damping (the part of the valve a static gain
+    τ = λU misses) and c_v, c_c its joint friction (all 0 for the ``ideal`` and ``lag``
+    actuators). Dead time, deadband, saturation and spool lag are not in the model
+    (the oracle compensates the deadband itself).
+
+    Args:
+        plant: The plant.
+        scenario: Its scenario (controlled joints and hold angles).
+    """
+
+    def __init__(self, plant: ActuatedPlant, scenario: Scenario):
+        arm = scenario.arm.model
+        self._plant = plant.plant
+        self._columns = np.array([arm.joint_index(name) for name in scenario.arm.controlled])
+        self._signs = np.array([arm.joints[j].angle_map.sign for j in self._columns])
+        self._offsets = np.array([arm.joints[j].angle_map.offset for j in self._columns])
+        held = {arm.joint_index(name): angle for name, angle in scenario.hold.angles.items()}
+        self._q = np.zeros(arm.nv)
+        for index, angle in held.items():
+            self._q[index] = float(arm.joints[index].angle_map.to_joint(angle))
+        self._v = np.zeros(arm.nv)
+        valve = [p if p.model == "valve" else None for p in plant.actuators.params]
+        linear = [p.pressure_gain + p.viscous if p else 0.0 for p in valve]
+        self._damping = np.array(linear)[self._columns]
+        self._coulomb = np.array([p.coulomb if p else 0.0 for p in valve])[self._columns]
+        self._coulomb_scale = np.array([p.velocity_scale if p else 1.0 for p in valve])[
+            self._columns
+        ]
+
+    def _state(self, eta: np.ndarray, eta_dot: np.ndarray | None) -> None:
+        self._q[self._columns] = np.radians(self._signs * (np.asarray(eta) - self._offsets))
+        self._v[:] = 0.0
+        if eta_dot is not None:
+            self._v[self._columns] = np.radians(self._signs * np.asarray(eta_dot))
+
+    def mass_matrix(self, eta: np.ndarray) -> np.ndarray:
+        """M(η) [N m per deg/s²], shape (n, n), for η [deg] shape (n,)."""
+        self._state(eta, None)
+        mass = self._plant.mass_matrix(self._q)[np.ix_(self._columns, self._columns)]
+        return math.radians(1.0) * (self._signs[:, None] * mass * self._signs[None, :])
+
+    def bias(self, eta: np.ndarray, eta_dot: np.ndarray) -> np.ndarray:
+        """b(η, η̇) [N m], shape (n,), for η [deg] and η̇ [deg/s], each shape (n,)."""
+        self._state(eta, eta_dot)
+        bias = self._plant.bias(self._q, self._v)[self._columns]
+        rate = self._v[self._columns]
+        friction = self._coulomb * np.tanh(rate / self._coulomb_scale)
+        return self._signs * (bias + self._damping * rate + friction)

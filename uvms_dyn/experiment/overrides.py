@@ -1,0 +1,58 @@
+"""``--set key=value`` overrides of a scenario's raw data, applied before it is validated.
+
+The key is dotted (``simulation.duration``, ``water.current.model``); the value is
+read as a TOML value (``20``, ``[1, 2.5]``, ``"x y"``), else taken as a bare string
+(``valve``). :func:`apply_overrides` records which override set which key, so that
+an invalid value is reported as coming from the override, not from the file.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Iterable
+from typing import Any
+
+from uvms_dyn.errors import ScenarioError
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """Split ``key=value`` (a dotted key; a TOML value, else a bare string).
+
+    Raises:
+        ScenarioError: no ``=`` or an empty key.
+    """
+    key, sep, raw = text.partition("=")
+    key = key.strip()
+    if not sep or not key or any(not part for part in key.split(".")):
+        raise ScenarioError(
+            f"--set {text!r}: expected key=value with a dotted key, e.g. simulation.duration=20"
+        )
+    try:
+        value = tomllib.loads(f"value = {raw.strip()}")["value"]
+    except tomllib.TOMLDecodeError:
+        value = raw.strip()
+    return key, value
+
+
+def apply_overrides(data: dict[str, Any], overrides: Iterable[str]) -> dict[str, str]:
+    """Apply ``key=value`` overrides to raw scenario data in place.
+
+    Returns:
+        Dotted key → override text, for error messages.
+
+    Raises:
+        ScenarioError: malformed override, or a key path through a non-table value.
+    """
+    origins: dict[str, str] = {}
+    for text in overrides:
+        key, value = parse_override(text)
+        *parents, leaf = key.split(".")
+        table = data
+        for depth, part in enumerate(parents):
+            table = table.setdefault(part, {})
+            if not isinstance(table, dict):
+                path = ".".join(parents[: depth + 1])
+                raise ScenarioError(f"--set {text}: {path!r} is a value, not a table")
+        table[leaf] = value
+        origins[key] = text
+    return origins

@@ -1,0 +1,102 @@
+"""The reference trajectories of a scenario: a joint step and the sinusoid of eq. 32.
+
+Each is the ``[reference]`` section of a scenario (its keys declared with
+:mod:`uvms_dyn.experiment.schema`), chosen by the scenario's ``kind``
+(:data:`REFERENCES`). Angles are paper degrees of the controlled joints, in the
+order of ``arm.controlled``; every angle a reference reaches is checked against the
+joint limits when the scenario is read.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from uvms_dyn.experiment.schema import Context, Section, Table, number, numbers
+
+
+def _joint_count(context: Context) -> int:
+    return len(context["arm"].controlled)
+
+
+def _check_limits(table: Table, context: Context, name: str, angles: np.ndarray) -> None:
+    """Angles of the controlled joints [deg], shape (n,), within the joint limits."""
+    arm = context["arm"]
+    values = [float(v) for v in angles]
+    arm.check_angles(table, table.key(name), dict(zip(arm.controlled, values, strict=True)), values)
+
+
+@dataclass(frozen=True, eq=False)
+class StepReference(Section):
+    """A step of every controlled joint from ``initial`` to ``target`` at ``step_time``.
+
+    Attributes:
+        initial: Initial paper angles η(0) [deg], shape (n,); the arm starts there at rest.
+        target: Target angles η_f [deg], shape (n,).
+        step_time: Time of the step [s] (η_d = initial before it).
+    """
+
+    initial: np.ndarray = numbers(
+        doc="the arm starts here at rest", unit="deg", size=_joint_count
+    )
+    target: np.ndarray = numbers(doc="target angles", unit="deg", size=_joint_count)
+    step_time: float = number(0.0, doc="time of the step", unit="s", minimum=0.0, strict=False)
+
+    def at(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Desired (η_d [deg], η̇_d [deg/s], η̈_d [deg/s²]) at t [s], each shape t.shape + (n,)."""
+        after = (np.asarray(t, dtype=float) >= self.step_time)[..., None]
+        eta_d = np.where(after, self.target, self.initial)
+        return eta_d, np.zeros_like(eta_d), np.zeros_like(eta_d)
+
+    def check(self, table: Table, context: Context) -> None:
+        """Both angle sets lie within the joint limits."""
+        _check_limits(table, context, "initial", self.initial)
+        _check_limits(table, context, "target", self.target)
+
+
+@dataclass(frozen=True, eq=False)
+class SineReference(Section):
+    """The sinusoid of eq. 32, η_d = offset + amplitude·sin(2π t/period).
+
+    Attributes:
+        amplitude: [deg], shape (n,).
+        offset: [deg], shape (n,).
+        period: [s].
+        initial: Initial paper angles η(0) [deg], shape (n,) (default: η_d(0) = offset).
+    """
+
+    amplitude: np.ndarray = numbers(doc="amplitude of eq. 32", unit="deg", size=_joint_count)
+    offset: np.ndarray = numbers(doc="offset of eq. 32", unit="deg", size=_joint_count)
+    period: float = number(doc="period of eq. 32", unit="s", minimum=0.0)
+    initial: np.ndarray = numbers(
+        lambda context, values: values["offset"],
+        doc="the arm starts here at rest; default: the offset, η_d(0)",
+        unit="deg",
+        size=_joint_count,
+    )
+
+    def at(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Desired (η_d [deg], η̇_d [deg/s], η̈_d [deg/s²]) at t [s], each shape t.shape + (n,)."""
+        omega = 2.0 * math.pi / self.period
+        phase = omega * np.asarray(t, dtype=float)[..., None]
+        sine, cosine = np.sin(phase), np.cos(phase)
+        return (
+            self.offset + self.amplitude * sine,
+            self.amplitude * omega * cosine,
+            -self.amplitude * omega**2 * sine,
+        )
+
+    def check(self, table: Table, context: Context) -> None:
+        """Both extremes of the sinusoid and the initial angles lie within the joint limits."""
+        _check_limits(table, context, "offset - amplitude", self.offset - np.abs(self.amplitude))
+        _check_limits(table, context, "offset + amplitude", self.offset + np.abs(self.amplitude))
+        _check_limits(table, context, "initial", self.initial)
+
+
+REFERENCES: dict[str, type[StepReference] | type[SineReference]] = {
+    "step": StepReference,
+    "sine": SineReference,
+}
+"""The reference section of each scenario ``kind``."""

@@ -1,0 +1,363 @@
+"""The sections of a scenario that describe the plant side of a run, one per TOML table.
+
+``[arm]`` (:class:`ArmSection`), ``[hold]``, ``[simulation]``, ``[actuator]``, ``[water]``
+with ``[water.current]``, ``[sensor]`` and ``[metrics]``: frozen dataclasses whose fields
+declare their keys (:mod:`uvms_dyn.experiment.schema`), so that one declaration reads, checks
+and writes each key. The reference sections are in :mod:`uvms_dyn.experiment.reference`, the
+controllers and the scenario itself in :mod:`uvms_dyn.experiment.scenario`. A reader sees
+what was read before it: the hold, the reference and the actuator defaults need the arm, the
+current's default seed and the metric window the simulation.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from uvms_dyn import assets
+from uvms_dyn.errors import InputError, ModelError, did_you_mean
+from uvms_dyn.experiment.schema import (
+    Context,
+    Section,
+    Table,
+    custom,
+    derived,
+    integer,
+    interval,
+    names,
+    number,
+    optional_number,
+    section,
+    text,
+)
+from uvms_dyn.plant.arm import ACTUATOR_MODELS, ArmModel, load_arm
+from uvms_dyn.plant.water import CURRENT_MODELS, CurrentModel, make_current
+
+DEFAULT_PLANT_STEP = 0.00125
+"""Default RK4 step [s]: halving it changes no paper metric of the smooth controllers by more
+than 0.001 %; 2.5 ms is not converged on the sinusoid, and 1.25 ms keeps a margin to RK4's
+stability limit of the stiffest mode (``benchmarks/convergence_study.py``; numbers in the
+README)."""
+DEFAULT_CONTROL_PERIOD = 0.01
+"""Default controller sample period T_s [s] (the paper does not state its own)."""
+DEFAULT_CONTROLLED = ("neck", "shoulder", "elbow", "wrist")
+"""Default ``arm.controlled``: the four joints of the paper's experiments."""
+
+
+# --------------------------------------------------------------------------- [arm]
+
+
+def _read_urdf(table: Table, name: str, context: Context, values: Mapping[str, Any]) -> Path:
+    given = table.text(name, "")
+    if not given:
+        return assets.SHIPPED_ARM
+    path = Path(given)
+    if not path.is_absolute() and context["file"] is not None:
+        path = context["file"].parent / path
+    return path
+
+
+def _load_arm(table: Table, context: Context, values: Mapping[str, Any]) -> ArmModel:
+    try:
+        return load_arm(values["urdf"])
+    except ModelError as exc:
+        raise table.error(table.key("urdf"), table.data.get("urdf", ""), str(exc)) from None
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class ArmSection(Section):
+    """``[arm]``: the arm and the joints the controller drives.
+
+    Attributes:
+        urdf: The URDF file (written as given, resolved: the shipped arm for ``""``, a
+            relative path from the scenario file's folder).
+        model: The arm loaded from it (not a key).
+        controlled: Joints the controller drives, in the paper's order, length n.
+    """
+
+    urdf: Path = custom(
+        _read_urdf, str, doc="URDF file; empty: the shipped arm; relative to the scenario file"
+    )
+    model: ArmModel = derived(_load_arm, doc="the arm loaded from urdf")
+    controlled: tuple[str, ...] = names(
+        DEFAULT_CONTROLLED, what="joint", nonempty=True, doc="joints the controller drives"
+    )
+
+    @property
+    def held(self) -> tuple[str, ...]:
+        """The other joints of the arm, in its joint order (held by ``[hold]``)."""
+        return tuple(name for name in self.model.joint_names if name not in self.controlled)
+
+    def check(self, table: Table, context: Context) -> None:
+        """Every controlled joint is a joint of the arm, named once."""
+        key, listed = table.key("controlled"), list(self.controlled)
+        for name in listed:
+            if name not in self.model.joint_names:
+                joints = list(self.model.joint_names)
+                hint = did_you_mean(name, joints)
+                raise table.error(key, listed, f"unknown joint {name!r}{hint}; joints: {joints}")
+        if len(set(listed)) != len(listed):
+            raise table.error(key, listed, "names a joint twice")
+
+    def check_angles(self, table: Table, key: str, angles: Mapping[str, float], value: Any) -> None:
+        """Paper angles [deg] by joint within the joint limits, else an error at ``key = value``."""
+        try:
+            self.model.check_paper_angles({joint: [a] for joint, a in angles.items()}, key)
+        except ModelError as exc:
+            raise table.error(key, value, str(exc)) from None
+
+
+# --------------------------------------------------------------------------- [hold]
+
+
+def _read_hold_angles(
+    table: Table, name: str, context: Context, values: Mapping[str, Any]
+) -> dict[str, float]:
+    angles = table.table(name)
+    arm = context["arm"]
+    out = {}
+    for joint in arm.held:
+        default = float(arm.model.joints[arm.model.joint_index(joint)].angle_map.to_paper(0.0))
+        out[joint] = angles.number(joint, default)
+    angles.finish()
+    return out
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class HoldSection(Section):
+    """``[hold]``: the joints not in ``arm.controlled`` (the claw) hold an angle.
+
+    Attributes:
+        gain: Proportional voltage hold U = gain·(η_h − η) [V/deg], clipped to ±U_max.
+        angles: Held joint name → hold angle [deg], every joint of ``ArmSection.held``.
+    """
+
+    gain: float = number(
+        1.0, doc="proportional voltage hold U = gain·(angle − η)", unit="V/deg", minimum=0.0
+    )
+    angles: Mapping[str, float] = custom(
+        _read_hold_angles, dict, doc="hold angle per held joint; default: its angle at q = 0",
+        unit="deg",
+    )
+
+    def check(self, table: Table, context: Context) -> None:
+        """Every hold angle lies within its joint's limits."""
+        for joint, angle in self.angles.items():
+            context["arm"].check_angles(table, table.key(f"angles.{joint}"), {joint: angle}, angle)
+
+
+# --------------------------------------------------------------------------- [simulation]
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class SimulationSection(Section):
+    """``[simulation]``: time, steps, seed and when a run counts as diverged.
+
+    Attributes:
+        duration: Simulated time [s].
+        plant_step: Fixed RK4 step of the plant [s].
+        control_period: Controller sample period T_s [s], a whole multiple of plant_step.
+        seed: Seed of every random stream (sensor noise, current).
+        divergence_margin: A joint further than this beyond its limits diverges [deg].
+        saturation_time: Continuous saturation of a controlled joint for longer than this
+            diverges [s].
+    """
+
+    duration: float = number(doc="simulated time", unit="s", minimum=0.0)
+    plant_step: float = number(
+        DEFAULT_PLANT_STEP, doc="fixed RK4 step of the plant", unit="s", minimum=0.0
+    )
+    control_period: float = number(
+        DEFAULT_CONTROL_PERIOD, doc="controller sample period Ts, a multiple of plant_step",
+        unit="s", minimum=0.0,
+    )
+    seed: int = integer(0, doc="seeds the sensor noise and the Gauss-Markov current")
+    divergence_margin: float = number(
+        30.0, doc="a joint this far beyond its limits has diverged", unit="deg", minimum=0.0
+    )
+    saturation_time: float = number(
+        20.0, doc="a controlled joint saturated this long has diverged", unit="s", minimum=0.0
+    )
+
+    @property
+    def substeps(self) -> int:
+        """Plant steps per controller sample."""
+        return round(self.control_period / self.plant_step)
+
+    def check(self, table: Table, context: Context) -> None:
+        """The controller period is a whole multiple (>= 1) of the plant step."""
+        ratio = self.control_period / self.plant_step
+        if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+            raise table.error(
+                table.key("control_period"),
+                self.control_period,
+                f"must be a whole multiple (>= 1) of {table.key('plant_step')} = "
+                f"{self.plant_step:g} s",
+            )
+
+
+# --------------------------------------------------------------------------- [actuator]
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class ActuatorSection(Section):
+    """``[actuator]``: the actuator model of every joint, and parameters set for all of them.
+
+    Attributes:
+        model: One of ``uvms_dyn.plant.arm.ACTUATOR_MODELS`` (default: the URDF's).
+        dead_time: Dead time [s] of every joint, or None for the URDF's.
+        spool_time_constant: Spool (or lag) time constant [s], or None.
+        deadband: Valve deadband U₀ [V], or None.
+        voltage_max: Saturation ±U_max [V], or None.
+    """
+
+    model: str = text(
+        lambda context, values: context["arm"].model.joints[0].actuator.model,
+        doc="actuator model: valve (dead time, deadband, spool lag), lag or ideal",
+        choices=ACTUATOR_MODELS,
+    )
+    dead_time: float | None = optional_number(
+        doc="dead time of every joint; absent: the URDF's", unit="s", minimum=0.0, strict=False
+    )
+    spool_time_constant: float | None = optional_number(
+        doc="spool time constant of every joint", unit="s", minimum=0.0, strict=False
+    )
+    deadband: float | None = optional_number(
+        doc="valve deadband of every joint", unit="V", minimum=0.0, strict=False
+    )
+    voltage_max: float | None = optional_number(
+        doc="saturation voltage of every joint", unit="V", minimum=0.0
+    )
+
+    @property
+    def overrides(self) -> dict[str, float]:
+        """Actuator parameter → value for every joint, of the parameters set here."""
+        table = self.to_table()
+        return {name: value for name, value in table.items() if name != "model"}
+
+
+# --------------------------------------------------------------------------- [water]
+
+
+def _read_current_params(
+    table: Table, name: str, context: Context, values: Mapping[str, Any]
+) -> dict[str, Any]:
+    params = {key: value for key, value in table.data.items() if key not in values}
+    table.known.extend(params)
+    if values["model"] == "constant" and "velocity" not in params:
+        params["velocity"] = [float(x) for x in context["arm"].model.environment.current]
+    if values["model"] == "gauss_markov" and "seed" not in params:
+        params["seed"] = context["simulation"].seed
+    return params
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class CurrentSection(Section):
+    """``[water.current]``: the current model and its parameters.
+
+    Attributes:
+        model: One of ``uvms_dyn.plant.water.CURRENT_MODELS``.
+        params: Keyword parameters of ``uvms_dyn.plant.water.make_current`` for that model
+            (world frame, m/s; ``constant``: ``velocity``, default the URDF's;
+            ``gauss_markov``: ``speed``/``azimuth``/``elevation`` process tables,
+            ``sample_time``, ``seed``, default the scenario's seed).
+    """
+
+    model: str = text("constant", doc="current model", choices=CURRENT_MODELS)
+    params: Mapping[str, Any] = custom(
+        _read_current_params, dict, doc="the keys of make_current for the model", inline=True
+    )
+
+    def build(self) -> CurrentModel:
+        """The current (a new object with its own random stream)."""
+        return make_current(self.model, dict(self.params))
+
+    def check(self, table: Table, context: Context) -> None:
+        """The plant accepts the parameters."""
+        try:
+            self.build()
+        except InputError as exc:
+            raise table.error(table.prefix.rstrip("."), dict(table.data), str(exc)) from None
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class WaterSection(Section):
+    """``[water]``: the fluid and its current.
+
+    Attributes:
+        density: Water density [kg/m³], or None for the URDF's (0: the arm in vacuum, a dry
+            reference run without added mass, drag or buoyancy).
+        gravity: Gravitational acceleration [m/s²], or None for the URDF's.
+        current: The current.
+    """
+
+    density: float | None = optional_number(
+        doc="water density; absent: the URDF's; 0: in vacuum", unit="kg/m^3", minimum=0.0,
+        strict=False,
+    )
+    gravity: float | None = optional_number(
+        doc="gravitational acceleration; absent: the URDF's", unit="m/s^2", minimum=0.0,
+        strict=False,
+    )
+    current: CurrentSection = section(CurrentSection, doc="the current")
+
+
+# --------------------------------------------------------------------------- [sensor], [metrics]
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class SensorSection(Section):
+    """``[sensor]``: what the controller measures besides the true state (all off by default).
+
+    Attributes:
+        noise: Std of the angle noise [deg] (0: off).
+        rate_noise: Std of the rate noise [deg/s] (0: off).
+        quantisation: Angle quantisation step [deg] (0: off).
+    """
+
+    noise: float = number(0.0, doc="angle noise std", unit="deg", minimum=0.0, strict=False)
+    rate_noise: float = number(
+        0.0, doc="rate noise std", unit="deg/s", minimum=0.0, strict=False
+    )
+    quantisation: float = number(
+        0.0, doc="angle quantisation step", unit="deg", minimum=0.0, strict=False
+    )
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class MetricsSection(Section):
+    """``[metrics]``: the windows of the paper metrics.
+
+    Attributes:
+        steady_window: Final window of the steady-state error T_w [s] (step).
+        window: Metric window (start, end) [s] of tracking and voltage metrics.
+    """
+
+    steady_window: float = number(
+        5.0, doc="steady-state error: mean |target − η| over this final window", unit="s",
+        minimum=0.0,
+    )
+    window: tuple[float, float] = interval(
+        lambda context, values: [0.0, context["simulation"].duration],
+        doc="window of tracking and voltage metrics; default: [0, duration]",
+        unit="s",
+    )
+
+    def check(self, table: Table, context: Context) -> None:
+        """The window lies within the run; the steady-state window is shorter than the run."""
+        duration = context["simulation"].duration
+        start, end = self.window
+        if not 0.0 <= start < end <= duration + 1e-9:
+            raise table.error(
+                table.key("window"),
+                list(self.window),
+                f"expected 0 <= start < end <= duration = {duration:g} s",
+            )
+        if self.steady_window >= duration:
+            raise table.error(
+                table.key("steady_window"),
+                self.steady_window,
+                f"must be shorter than duration {duration:g} s",
+            )
