@@ -1,4 +1,4 @@
-"""Bound validation (analysis.bounds): statistics with known answers, a run end to end, the CLI."""
+"""Bound validation (analysis.bounds): statistics with known answers, a run end to end, files."""
 
 from __future__ import annotations
 
@@ -7,14 +7,14 @@ import json
 import numpy as np
 import pytest
 
-from uvms_dyn import legendre
-from uvms_dyn.analysis import bounds
+from uvms_dyn.analysis import bounds, fits
+from uvms_dyn.analysis.figures import BOUNDS_FIGURES
+from uvms_dyn.analysis.output import write_bounds
+from uvms_dyn.analysis.summary import summary_text
 from uvms_dyn.analysis.uncertainty import GROUPS, TERM_NAMES
-from uvms_dyn.cli import main
 from uvms_dyn.errors import InputError, RunRecordError
-from uvms_dyn.experiment.record import write_run
+from uvms_dyn.experiment.loop import simulate
 from uvms_dyn.experiment.scenario import load_scenario, with_duration
-from uvms_dyn.experiment.simulate import simulate
 
 
 def test_bound_statistics_known_answer():
@@ -39,43 +39,22 @@ def test_bound_statistics_known_answer():
     assert json.loads(json.dumps(stats.as_dict()))["fraction_bounded"] == [0.6, 0.6]
 
 
-def test_bound_statistics_bad_input():
-    t = np.linspace(0.0, 1.0, 11)
-    ones = np.ones((11, 2))
-    with pytest.raises(InputError, match=r"H_hat: expected shape \(11, n\)"):
-        bounds.bound_statistics(t, ones, np.ones(11), ones)
-    with pytest.raises(InputError, match="rho_hat: NaN or inf in the window"):
-        bounds.bound_statistics(t, ones, ones, np.full((11, 2), np.nan))
-    with pytest.raises(InputError, match="shapes differ"):
-        bounds.bound_statistics(t, ones, ones, np.ones((11, 3)))
-    with pytest.raises(InputError, match="outside the record"):
-        bounds.bound_statistics(t, ones, ones, ones, (0.5, 2.0))
+T11 = np.linspace(0.0, 1.0, 11)
+ONES = np.ones((11, 2))
 
 
 @pytest.mark.parametrize(
-    ("text", "expected"), [("1..4", [1, 2, 3, 4]), ("2,4,6", [2, 4, 6]), ("0", [0])]
+    ("arguments", "message"),
+    [
+        ((T11, ONES, np.ones(11), ONES), r"H_hat: expected shape \(11, n\)"),
+        ((T11, ONES, ONES, np.full((11, 2), np.nan)), "rho_hat: NaN or inf in the window"),
+        ((T11, ONES, ONES, np.ones((11, 3))), "shapes differ"),
+        ((T11, ONES, ONES, ONES, (0.5, 2.0)), "outside the record"),
+    ],
 )
-def test_parse_orders(text, expected):
-    assert bounds.parse_orders(text) == expected
-
-
-@pytest.mark.parametrize("text", ["a..3", "-1..2", "3..1", "1.5"])
-def test_parse_orders_rejects(text):
-    with pytest.raises(InputError, match="--orders"):
-        bounds.parse_orders(text)
-
-
-def test_parse_omegas():
-    assert bounds.parse_omegas("0.1,0.2") == [0.1, 0.2]
-    for text in ("0.1,x", "0", "-0.2", "inf"):
-        with pytest.raises(InputError, match="--omegas"):
-            bounds.parse_omegas(text)
-
-
-@pytest.fixture(scope="module")
-def fat_run():
-    scenario = with_duration(load_scenario("paper_sine"), 4.0)
-    return simulate(scenario, "asmc_pid_fat", preset="sim", progress=False)
+def test_bound_statistics_bad_input(arguments, message):
+    with pytest.raises(InputError, match=message):
+        bounds.bound_statistics(*arguments)
 
 
 def test_analysis_of_a_fat_run(fat_run):
@@ -88,9 +67,12 @@ def test_analysis_of_a_fat_run(fat_run):
     np.testing.assert_allclose(
         analysis.online.fraction_bounded, np.mean(error <= fat_run.rho_hat[mask], axis=0)
     )
-    floor = legendre.fit_time_basis(fat_run.t, fat_run.H_true, 4, 0.2, (1.0, fat_run.t[-1]))
+    floor = fits.fit_time_basis(fat_run.t, fat_run.H_true, 4, 0.2, (1.0, fat_run.t[-1]))
     np.testing.assert_allclose(analysis.floor.rms, floor.rms, rtol=1e-12)
     np.testing.assert_allclose(analysis.time_sweep.rms[2, 2], floor.rms, rtol=1e-12)
+    np.testing.assert_allclose(
+        analysis.rms_H_true(), np.sqrt(np.mean(fat_run.H_true[mask] ** 2, axis=0)), rtol=1e-12
+    )
     for sweep in analysis.state_sweeps.values():
         assert sweep.rms.shape == (1, 3, 4)
     assert set(analysis.dominant_terms()) <= set(TERM_NAMES)
@@ -100,7 +82,7 @@ def test_analysis_of_a_fat_run(fat_run):
     assert summary["decomposition"]["held_joints"] == ["claw"]
     assert max(summary["decomposition"]["closure_error"]) < 1e-9
     assert len(summary["best_fit_time_basis"]["rms"]) == 3
-    text = bounds.summary_text(analysis)
+    text = summary_text(analysis)
     assert "fraction |eps| <= rho_hat" in text and "best-fit floor RMS (m=4, w=0.2)" in text
 
 
@@ -120,46 +102,10 @@ def test_transient_outside_the_run_is_rejected(fat_run):
 
 def test_write_bounds_writes_files_and_refuses_to_overwrite(fat_run, tmp_path):
     analysis = bounds.analyse(fat_run, orders=[1, 2], omegas=[0.2])
-    out = bounds.write_bounds(analysis, tmp_path / "b", record=fat_run)
-    assert sorted(p.name for p in out.iterdir()) == sorted(["bounds.json", "run", *bounds.FIGURES])
+    out = write_bounds(analysis, tmp_path / "b", record=fat_run)
+    assert sorted(p.name for p in out.iterdir()) == sorted(["bounds.json", "run", *BOUNDS_FIGURES])
     assert json.loads((out / "bounds.json").read_text())["scenario"] == "paper_sine"
     with pytest.raises(RunRecordError, match="already exists"):
-        bounds.write_bounds(analysis, out)
-    bounds.write_bounds(analysis, out, force=True)
+        write_bounds(analysis, out)
+    write_bounds(analysis, out, force=True)
     assert not (out / "run").exists()
-
-
-def test_cli_bounds_on_a_scenario_and_on_a_run_directory(tmp_path, capsys, fat_run):
-    out = tmp_path / "sim"
-    code = main(
-        ["bounds", "paper_step1", "-c", "fat_zirkohi", "--duration", "1.5", "--orders", "1..3",
-         "--omegas", "0.2,0.5", "--out", str(out)]
-    )  # fmt: skip
-    assert code == 0
-    data = json.loads((out / "bounds.json").read_text())
-    assert data["controller"] == "fat_zirkohi"
-    assert data["best_fit_time_basis"]["orders"] == [1, 2, 3]
-    assert data["online"]["mean_rho"] == [1.0] * 4  # R-A's fixed bound ρ0 = 1
-    assert (out / "run" / "trajectory.npz").is_file()
-    assert "bounds written to" in capsys.readouterr().out
-
-    run_dir = write_run(fat_run, tmp_path / "run").path
-    code = main(["bounds", str(run_dir), "--orders", "2", "--out", str(tmp_path / "b2")])
-    assert code == 0 and not (tmp_path / "b2" / "run").exists()
-    code = main(["bounds", str(run_dir), "-c", "pid", "--out", str(tmp_path / "b3")])
-    assert code == 2
-    assert "is a run of 'asmc_pid_fat', not of -c 'pid'" in capsys.readouterr().err
-    code = main(["bounds", str(run_dir), "--orders", "x", "--out", str(tmp_path / "b4")])
-    assert code == 2 and "--orders 'x'" in capsys.readouterr().err
-
-
-def test_report_section_lists_every_run(fat_run, tmp_path):
-    class Outcome:
-        def __init__(self, record, error=None):
-            self.record, self.error = record, error
-
-    outcomes = {("paper_sine", "asmc_pid_fat-sim"): Outcome(fat_run), ("x", "y"): Outcome(None)}
-    text = bounds.report_section(outcomes, tmp_path)
-    rows = [line for line in text.splitlines() if line.startswith("| `")]
-    assert len(rows) == 1 and "`asmc_pid_fat-sim`" in rows[0]
-    assert (tmp_path / "bounds" / "paper_sine" / "asmc_pid_fat-sim" / "bounds.json").is_file()

@@ -18,9 +18,8 @@ from uvms_dyn.analysis.uncertainty import (
 )
 from uvms_dyn.assets import SCENARIO_DIR
 from uvms_dyn.errors import RunRecordError
-from uvms_dyn.experiment import simulate as simulate_module
+from uvms_dyn.experiment.loop import simulate
 from uvms_dyn.experiment.scenario import load_scenario, with_duration
-from uvms_dyn.experiment.simulate import simulate
 from uvms_dyn.plant.actuator import ActuatorBank
 from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
 from uvms_dyn.plant.water import ConstantCurrent, Water
@@ -34,10 +33,9 @@ def short(name, seconds, overrides=()):
     return with_duration(load_scenario(name, list(overrides)), seconds)
 
 
-def run_with_plant(monkeypatch, scenario, controller, plant):
+def run_with_plant(scenario, controller, plant):
     """Simulate ``scenario`` on a plant the scenario format cannot describe."""
-    monkeypatch.setattr(simulate_module, "build_plant", lambda _: plant)
-    return simulate(scenario, controller, progress=False)
+    return simulate(scenario, controller, progress=False, plant=plant)
 
 
 def assert_closes(decomposition, rtol=1e-9):
@@ -50,17 +48,18 @@ def assert_closes(decomposition, rtol=1e-9):
 @pytest.mark.parametrize("name", SHIPPED)
 def test_split_closes_on_every_shipped_scenario(name):
     scenario = short(name, 1.5)
-    record = simulate(scenario, scenario.controllers[0].name, progress=False)
+    record = simulate(scenario, scenario.controllers.names[0], progress=False)
     split = decompose(record)
     assert tuple(split.terms) == TERM_NAMES
-    assert split.joints == tuple(scenario.controlled)
+    assert split.joints == tuple(scenario.arm.controlled)
     assert split.held_joints == ("claw",)
     assert_closes(split)
     # The split is not a trivial one: gravity and the valve's damping are at work.
     assert np.abs(split.terms["gravity"][:, 1]).max() > 1.0  # shoulder carries the arm
     assert np.abs(split.terms["hydraulic_damping"]).max() > 1.0
     current = np.abs(split.terms["current"]).max()
-    if scenario.current_model == "constant" and not any(scenario.current_params["velocity"]):
+    water = scenario.water.current
+    if water.model == "constant" and not any(water.params["velocity"]):
         assert current == 0.0
     else:
         assert current > 1e-3
@@ -69,13 +68,14 @@ def test_split_closes_on_every_shipped_scenario(name):
     np.testing.assert_allclose(sum(groups.values()), split.total, rtol=1e-12, atol=1e-9)
 
 
-def test_lag_actuator_split_closes_and_has_only_dead_time_and_lag(monkeypatch):
+def test_lag_actuator_split_closes_and_has_only_dead_time_and_lag():
     scenario = short("paper_sine", 1.5)
-    arm = scenario.arm
+    arm = scenario.arm.model
+    step = scenario.simulation.plant_step
     # The claw keeps its valve: its voltage hold needs the valve's damping.
-    overrides = {j: {"model": "lag", "dead_time": 0.03} for j in scenario.controlled}
-    plant = ActuatedPlant(Plant(arm), ActuatorBank(arm, scenario.plant_step, None, overrides))
-    split = decompose(run_with_plant(monkeypatch, scenario, "pid", plant), plant)
+    overrides = {j: {"model": "lag", "dead_time": 0.03} for j in scenario.arm.controlled}
+    plant = ActuatedPlant(Plant(arm), ActuatorBank(arm, step, None, overrides))
+    split = decompose(run_with_plant(scenario, "pid", plant), plant)
     assert_closes(split)
     assert split.actuator_models == ("lag",) * 4
     assert np.abs(split.terms["dead_time"]).max() > 0.01
@@ -94,13 +94,13 @@ def test_ideal_actuator_leaves_no_actuator_remainder():
         np.testing.assert_allclose(split.terms[name], 0.0, rtol=0, atol=1e-12 * scale, err_msg=name)
 
 
-def test_no_water_no_gravity_ideal_actuator_reduces_to_rigid_inertia_and_coriolis(monkeypatch):
+def test_no_water_no_gravity_ideal_actuator_reduces_to_rigid_inertia_and_coriolis():
     """H = (λ⁻¹S M_RB S·π/180 − I)η̈ + λ⁻¹S C q̇ + λ⁻¹S M_ch q̈_h, each term against Pinocchio."""
     scenario = short("paper_sine", 1.5, ['actuator.model="ideal"', "water.gravity=0.0"])
-    arm = scenario.arm
-    bank = ActuatorBank(arm, scenario.plant_step, "ideal")
+    arm = scenario.arm.model
+    bank = ActuatorBank(arm, scenario.simulation.plant_step, "ideal")
     plant = ActuatedPlant(Plant(arm, Water(0.0, 0.0, ConstantCurrent())), bank)
-    record = run_with_plant(monkeypatch, scenario, "pid", plant)
+    record = run_with_plant(scenario, "pid", plant)
     split = decompose(record, plant)
     for name in [*WATER_TERMS, "gravity", *ACTUATOR_TERMS]:
         assert np.abs(split.terms[name]).max() <= 1e-12 * np.abs(record.U).max(), name
@@ -109,7 +109,7 @@ def test_no_water_no_gravity_ideal_actuator_reduces_to_rigid_inertia_and_corioli
     model = pin.Model(arm.model)
     model.gravity = pin.Motion.Zero()
     data = model.createData()
-    columns = [arm.joint_index(j) for j in scenario.controlled]
+    columns = [arm.joint_index(j) for j in scenario.arm.controlled]
     held = [arm.joint_index("claw")]
     signs = np.array([arm.joints[j].angle_map.sign for j in columns])
     gains = bank.gains[columns]
@@ -137,19 +137,19 @@ def test_no_water_no_gravity_ideal_actuator_reduces_to_rigid_inertia_and_corioli
     assert np.abs(coriolis).max() > 1e-4  # the joints move: the Coriolis term is not empty
 
 
-def test_dead_time_is_rebuilt_exactly_from_the_recorded_commands(monkeypatch):
+def test_dead_time_is_rebuilt_exactly_from_the_recorded_commands():
     """With no spool lag the valve follows its static map of U(t − T_d) at once, so the lag term
     vanishes wherever the torque limit does not bind — only if U_d is the right sample."""
     scenario = short("paper_step1", 2.0)
-    arm = scenario.arm
+    arm = scenario.arm.model
     overrides = {j: {"spool_time_constant": 0.0, "dead_time": 0.055} for j in arm.joint_names}
-    bank = ActuatorBank(arm, scenario.plant_step, "valve", overrides)
+    bank = ActuatorBank(arm, scenario.simulation.plant_step, "valve", overrides)
     plant = ActuatedPlant(Plant(arm), bank)
-    record = run_with_plant(monkeypatch, scenario, "pid", plant)
+    record = run_with_plant(scenario, "pid", plant)
     split = decompose(record, plant)
     assert_closes(split)
     assert np.abs(split.terms["dead_time"]).max() > 1.0
-    columns = [arm.joint_index(j) for j in scenario.controlled]
+    columns = [arm.joint_index(j) for j in scenario.arm.controlled]
     params = [bank.params[j] for j in columns]
     rates = record.q_dot[:, columns] * [arm.joints[j].angle_map.sign for j in columns]
     friction = np.stack(

@@ -10,15 +10,10 @@ import pytest
 
 from uvms_dyn.assets import SCENARIO_DIR
 from uvms_dyn.errors import ScenarioError
-from uvms_dyn.experiment.scenario import (
-    SineReference,
-    StepReference,
-    dump_toml,
-    load_scenario,
-    parse_override,
-    scenario_from_mapping,
-    with_duration,
-)
+from uvms_dyn.experiment.build import build_plant
+from uvms_dyn.experiment.reference import SineReference, StepReference
+from uvms_dyn.experiment.scenario import Scenario, load_scenario, with_duration
+from uvms_dyn.experiment.schema import toml_text
 from uvms_dyn.paper import paper_data
 
 SHIPPED = sorted(SCENARIO_DIR.glob("*.toml"))
@@ -32,7 +27,7 @@ def raw(path=STEP1):
 
 def write(tmp_path, data, name="case.toml"):
     path = tmp_path / name
-    path.write_text(dump_toml(data))
+    path.write_text(toml_text(data))
     return path
 
 
@@ -44,11 +39,14 @@ def test_shipped_scenarios_exist():
 def test_every_shipped_scenario_loads_and_round_trips(path):
     scenario = load_scenario(path)
     assert scenario.name == path.stem
-    assert scenario.n == len(scenario.controlled) == 4
-    assert set(scenario.controlled) | set(scenario.hold_angles) == set(scenario.arm.joint_names)
-    assert scenario.controllers, "a shipped scenario names its controllers"
-    again = scenario_from_mapping(tomllib.loads(dump_toml(scenario.to_mapping())), file=path)
+    assert scenario.n == len(scenario.arm.controlled) == 4
+    assert set(scenario.arm.controlled) | set(scenario.hold.angles) == set(
+        scenario.arm.model.joint_names
+    )
+    assert scenario.controllers.names, "a shipped scenario names its controllers"
+    again = Scenario.from_mapping(tomllib.loads(toml_text(scenario.to_mapping())), file=path)
     assert again.to_mapping() == scenario.to_mapping()
+    assert again == scenario
 
 
 @pytest.mark.parametrize(
@@ -57,7 +55,7 @@ def test_every_shipped_scenario_loads_and_round_trips(path):
 def test_step_scenarios_use_the_papers_angles(file, experiment):
     scenario = load_scenario(file)
     paper = paper_data()["experiments"][experiment]
-    assert list(scenario.controlled) == paper_data()["joints"]
+    assert list(scenario.arm.controlled) == paper_data()["joints"]
     assert isinstance(scenario.reference, StepReference)
     np.testing.assert_array_equal(scenario.reference.initial, paper["initial"])
     np.testing.assert_array_equal(scenario.reference.target, paper["target"])
@@ -67,35 +65,14 @@ def test_step_scenarios_use_the_papers_angles(file, experiment):
 def test_sine_scenarios_use_eq_32(file):
     scenario = load_scenario(file)
     paper = paper_data()["experiments"]["sine"]
-    assert list(scenario.controlled) == paper_data()["joints"]
+    assert list(scenario.arm.controlled) == paper_data()["joints"]
     assert isinstance(scenario.reference, SineReference)
     np.testing.assert_array_equal(scenario.reference.amplitude, paper["amplitude"])
     np.testing.assert_array_equal(scenario.reference.offset, paper["offset"])
     assert scenario.reference.period == paper["period"]
     # Long enough for steady state: the metric window starts after a full period.
-    assert scenario.window[0] >= paper["period"]
-    assert scenario.window[1] - scenario.window[0] >= paper["period"]
-
-
-def test_sine_reference_derivatives_match_finite_differences():
-    reference = load_scenario("paper_sine").reference
-    t, h = np.linspace(0.0, 200.0, 41), 1e-4
-    eta, eta_dot, eta_ddot = reference.at(t)
-    assert eta.shape == (41, 4)
-    np.testing.assert_allclose(
-        eta_dot, (reference.at(t + h)[0] - reference.at(t - h)[0]) / (2 * h), rtol=1e-6, atol=1e-8
-    )
-    np.testing.assert_allclose(
-        eta_ddot, (reference.at(t + h)[1] - reference.at(t - h)[1]) / (2 * h), rtol=1e-6, atol=1e-8
-    )
-    np.testing.assert_allclose(reference.at(25.0)[0], reference.offset + reference.amplitude)
-
-
-def test_step_reference_switches_at_step_time():
-    reference = StepReference(np.array([1.0, 2.0]), np.array([3.0, 4.0]), step_time=1.0)
-    eta, eta_dot, eta_ddot = reference.at(np.array([0.0, 0.999, 1.0, 5.0]))
-    np.testing.assert_array_equal(eta, [[1, 2], [1, 2], [3, 4], [3, 4]])
-    assert not eta_dot.any() and not eta_ddot.any()
+    assert scenario.metrics.window[0] >= paper["period"]
+    assert scenario.metrics.window[1] - scenario.metrics.window[0] >= paper["period"]
 
 
 # --------------------------------------------------------------------------- validation rules
@@ -202,6 +179,38 @@ def test_sine_amplitude_beyond_limits(tmp_path):
         load_scenario(write(tmp_path, data))
 
 
+def test_a_missing_kind_is_required(tmp_path):
+    data = raw()
+    del data["kind"]
+    with pytest.raises(ScenarioError, match=r"key 'kind' = None: is required"):
+        load_scenario(write(tmp_path, data))
+
+
+def test_a_scenario_without_controllers_names_its_file(tmp_path):
+    data = raw()
+    data["controllers"] = {}
+    path = write(tmp_path, data)
+    scenario = load_scenario(path)
+    assert scenario.controllers.names == ()
+    assert scenario.controller_names(["pid"]) == ("pid",)
+    with pytest.raises(ScenarioError, match=f"{path}: names no controllers; give one with -c NAME"):
+        scenario.controller_names()
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), np.float64("-inf")])
+def test_writing_a_non_finite_number_names_the_key(value):
+    data = {"simulation": {"duration": 1.0}, "metrics": {"window": [0.0, value]}}
+    with pytest.raises(ScenarioError, match=r"metrics.window: cannot write the non-finite number"):
+        toml_text(data)
+
+
+def test_writing_plain_and_numpy_values_reads_back():
+    data = {"a": np.float64(0.5), "b": np.int64(3), "c": np.array([1.0, 2.0]), "d": {"e": (1, 2)}}
+    assert tomllib.loads(toml_text(data)) == {"a": 0.5, "b": 3, "c": [1.0, 2.0], "d": {"e": [1, 2]}}
+    with pytest.raises(ScenarioError, match="x: cannot write a object as TOML"):
+        toml_text({"x": object()})
+
+
 def test_missing_and_malformed_files(tmp_path):
     with pytest.raises(ScenarioError, match=r"not found.*paper_step1"):
         load_scenario(tmp_path / "nothing.toml")
@@ -211,60 +220,19 @@ def test_missing_and_malformed_files(tmp_path):
         load_scenario(bad)
 
 
-# --------------------------------------------------------------------------- overrides
-
-
-def test_overrides_apply_and_are_validated():
-    scenario = load_scenario(
-        "paper_step1",
-        ["simulation.duration=12.5", "actuator.model=lag", "reference.target=[100, 100, 40, 120]"],
-    )
-    assert scenario.duration == 12.5
-    assert scenario.actuator_model == "lag"
-    np.testing.assert_array_equal(scenario.reference.target, [100, 100, 40, 120])
-
-
-@pytest.mark.parametrize(
-    ("override", "fragment"),
-    [
-        ("simulation.duration=-1", "--set simulation.duration=-1: key 'simulation.duration' = -1"),
-        ("simulation.durtion=5", "did you mean 'simulation.duration'"),
-        ("actuator.model=bogus", "--set actuator.model=bogus"),
-        ("reference.target=[1, 2]", "expected 4 numbers"),
-        ("nothing", "expected key=value"),
-        ("=3", "expected key=value"),
-        ("kind.sub=1", "'kind' is a value, not a table"),
-    ],
-)
-def test_bad_overrides(override, fragment):
-    with pytest.raises(ScenarioError) as info:
-        load_scenario("paper_step1", [override])
-    assert fragment in str(info.value)
-
-
-def test_parse_override_values():
-    assert parse_override("a.b=3") == ("a.b", 3)
-    assert parse_override("a= 0.5 ") == ("a", 0.5)
-    assert parse_override("a=[1, 2.5]") == ("a", [1, 2.5])
-    assert parse_override("a=valve") == ("a", "valve")
-    assert parse_override('a="x y"') == ("a", "x y")
-
-
 def test_with_duration_clips_the_window():
     short = with_duration(load_scenario("paper_sine"), 2.0)
-    assert short.duration == 2.0
-    assert short.window == (0.0, 2.0)
-    assert short.steady_window <= 1.0
+    assert short.simulation.duration == 2.0
+    assert short.metrics.window == (0.0, 2.0)
+    assert short.metrics.steady_window <= 1.0
 
 
 def test_density_zero_is_the_dry_arm():
     """water.density = 0 is accepted (a reference run in vacuum): no added mass, buoyancy, drag."""
-    from uvms_dyn.experiment.simulate import build_plant
-
     scenario = load_scenario("paper_step1", ["water.density=0"])
     plant = build_plant(scenario).plant
-    q = scenario.arm.to_joint(np.array([90.0, 100.0, 150.0, 160.0, 90.0]))
-    terms = plant.terms(q, np.full(scenario.arm.nv, 0.2))
+    q = scenario.arm.model.to_joint(np.array([90.0, 100.0, 150.0, 160.0, 90.0]))
+    terms = plant.terms(q, np.full(scenario.arm.model.nv, 0.2))
     for name in ("mass_added", "buoyancy", "added_mass", "drag"):
         np.testing.assert_array_equal(getattr(terms, name), 0.0, err_msg=name)
     assert np.abs(terms.gravity).max() > 1.0

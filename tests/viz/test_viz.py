@@ -272,9 +272,9 @@ def test_animation_keyframes_reproduce_the_motion(arm, scene):
 @pytest.fixture(scope="module")
 def short_run(tmp_path_factory):
     """3 s of paper_step1, neck ahead, the shoulder rising from 60° towards 150°."""
+    from uvms_dyn.experiment.loop import simulate
     from uvms_dyn.experiment.record import write_run
     from uvms_dyn.experiment.scenario import load_scenario, with_duration
-    from uvms_dyn.experiment.simulate import simulate
 
     scenario = load_scenario("paper_step1", [
         "reference.initial=[90.0, 60.0, 170.0, 170.0]",

@@ -7,9 +7,9 @@ import pytest
 
 from uvms_dyn.assets import SCENARIO_DIR
 from uvms_dyn.errors import SimulationDiverged, SimulationInterrupted
+from uvms_dyn.experiment.loop import simulate
 from uvms_dyn.experiment.record import load_run, write_run
 from uvms_dyn.experiment.scenario import load_scenario, with_duration
-from uvms_dyn.experiment.simulate import PaperUnitsPlant, Sensor, build_plant, simulate
 from uvms_dyn.plant.dynamics import ActuatedPlant
 
 SHIPPED = sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
@@ -23,9 +23,9 @@ def short(name, seconds=1.0, overrides=()):
 @pytest.mark.parametrize("name", SHIPPED)
 def test_every_scenario_runs_its_first_second_with_finite_values(name):
     scenario = short(name, 1.0, ["sensor.noise=0.01", "sensor.rate_noise=0.05"])
-    record = simulate(scenario, scenario.controllers[0].name, progress=False)
+    record = simulate(scenario, scenario.controllers.names[0], progress=False)
     assert record.status == "completed" and not record.diverged
-    assert record.samples == round(1.0 / scenario.control_period) + 1
+    assert record.samples == round(1.0 / scenario.simulation.control_period) + 1
     for field in ("q", "q_dot", "eta", "eta_dot", "eta_ddot", "U", "tau", "H_true"):
         assert np.all(np.isfinite(getattr(record, field))), field
 
@@ -44,13 +44,13 @@ def test_record_identities():
     record = simulate(scenario, "pid", progress=False)
     np.testing.assert_array_equal(record.H_true, record.U - record.eta_ddot)
     # Paper angles are the angle map of q; the desired configuration holds the claw.
-    arm = scenario.arm
+    arm = scenario.arm.model
     np.testing.assert_allclose(arm.to_paper(record.q)[:, :4], record.eta, rtol=0, atol=1e-9)
     np.testing.assert_allclose(arm.to_paper(record.q_des)[:, 4], 90.0, rtol=0, atol=1e-9)
     np.testing.assert_allclose(arm.to_paper(record.q_des)[:, :4], record.eta_des, atol=1e-9)
     # eta_ddot is the plant's exact acceleration: central differences of eta_dot
     # agree to O(Ts²) wherever the motion is smooth (after the dead-time start-up).
-    dt = scenario.control_period
+    dt = scenario.simulation.control_period
     central = (record.eta_dot[2:] - record.eta_dot[:-2]) / (2 * dt)
     exact = record.eta_ddot[1:-1]
     later = record.t[1:-1] > 0.5
@@ -138,7 +138,9 @@ def test_observer_sees_every_sample():
              progress=False)  # fmt: skip
     assert [round(t, 6) for t, _, _ in calls] == [round(0.01 * k, 6) for k in range(51)]
     assert all(q.shape == (5,) and q_des.shape == (5,) for _, q, q_des in calls)
-    np.testing.assert_allclose(scenario.arm.to_paper(calls[0][2])[:4], scenario.reference.target)
+    np.testing.assert_allclose(
+        scenario.arm.model.to_paper(calls[0][2])[:4], scenario.reference.target
+    )
 
 
 def test_dead_time_delays_the_torque():
@@ -148,42 +150,6 @@ def test_dead_time_delays_the_torque():
     assert np.all(np.abs(record.U[before]) > 1.0)  # commanding from the start ...
     np.testing.assert_array_equal(record.tau[before], 0.0)  # ... no torque during the dead time
     assert np.all(np.abs(record.tau[record.t > 0.25]) > 0.0)
-
-
-def test_sensor_quantises_and_adds_seeded_noise():
-    sensor = Sensor(0.0, 0.0, 0.5, np.random.default_rng(0))
-    eta, eta_dot = sensor.measure(np.array([1.26, -0.74]), np.array([3.0, 4.0]))
-    np.testing.assert_array_equal(eta, [1.5, -0.5])
-    np.testing.assert_array_equal(eta_dot, [3.0, 4.0])
-    noisy = Sensor(0.2, 1.0, 0.0, np.random.default_rng(4))
-    samples = np.array([noisy.measure(np.zeros(4), np.zeros(4)) for _ in range(4000)])
-    np.testing.assert_allclose(samples[:, 0].std(), 0.2, rtol=0.05)
-    np.testing.assert_allclose(samples[:, 1].std(), 1.0, rtol=0.05)
-
-
-@pytest.mark.parametrize("seed", [0, 1])
-def test_oracle_model_is_the_plant_in_paper_units(seed):
-    """mass_matrix·η̈ + bias equals S·(τ + B_h q̇ + friction) from the plant's inverse dynamics."""
-    scenario = load_scenario("paper_step1")
-    plant = build_plant(scenario)
-    model = PaperUnitsPlant(plant, scenario)
-    arm = scenario.arm
-    rng = np.random.default_rng(seed)
-    eta = rng.uniform([10, 20, 0, 20], [170, 160, 170, 250])
-    eta_dot = rng.normal(0.0, 10.0, 4)
-    eta_ddot = rng.normal(0.0, 30.0, 4)
-    q = arm.to_joint(np.append(eta, 90.0))
-    q_dot = arm.rate_to_joint(np.append(eta_dot, 0.0))
-    q_ddot = arm.rate_to_joint(np.append(eta_ddot, 0.0))
-    tau = plant.plant.inverse_dynamics(q, q_dot, q_ddot)[:4]
-    valves = plant.actuators.params[:4]
-    friction = [p.viscous * v + p.coulomb * np.tanh(v / p.velocity_scale)
-                for p, v in zip(valves, q_dot[:4], strict=True)]  # fmt: skip
-    damping = np.array([p.pressure_gain for p in valves])
-    signs = np.array([j.angle_map.sign for j in arm.joints])[:4]
-    expected = signs * (tau + damping * q_dot[:4] + np.array(friction))
-    got = model.mass_matrix(eta) @ eta_ddot + model.bias(eta, eta_dot)
-    np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-9)
 
 
 def test_progress_line_only_when_asked(capsys):

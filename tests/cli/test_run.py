@@ -1,4 +1,4 @@
-"""`uvms run` and `uvms reproduce --quick` end to end through the CLI entry point."""
+"""`uvms run` end to end through the CLI entry point and the console script."""
 
 from __future__ import annotations
 
@@ -8,13 +8,11 @@ import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from uvms_dyn.cli import main
+from uvms_dyn.cli.run import metrics_table
 from uvms_dyn.experiment.record import load_run
-from uvms_dyn.paper import paper_data
-from uvms_dyn.reproduce.report import METHODS, PAGE_METHODS, Method, reproduce
 
 
 def test_run_prints_metrics_and_writes_runs(tmp_path, capsys):
@@ -31,6 +29,7 @@ def test_run_prints_metrics_and_writes_runs(tmp_path, capsys):
         assert record.controller == controller and record.samples == 51
         assert record.provenance["command"]
         assert (out / controller / "run.png").read_bytes()[:4] == b"\x89PNG"
+    assert metrics_table(load_run(out / "pid")) in printed  # the saved run prints the same
     assert not (out / "pid" / "playback.html").exists()  # only with --html
     # The stored scenario is a scenario again (provenance is ignored when loading).
     assert main(["run", str(out / "pid" / "scenario.toml"), "-c", "pid", "--duration", "0.2"]) == 0
@@ -86,36 +85,6 @@ def test_run_reports_divergence_and_keeps_the_partial_run(tmp_path, capsys):
     assert record.diverged and record.status.startswith("diverged")
 
 
-def test_reproduce_quick_end_to_end(tmp_path, capsys):
-    out = tmp_path / "report"
-    assert main(["reproduce", "--quick", "--out", str(out)]) == 0
-    printed = capsys.readouterr().out
-    report = (out / "report.md").read_text()
-    assert "QUICK MODE" in report
-    for title in ("Table 2", "Table 3", "Table 4", "Table 5"):
-        assert title in report and title in printed
-    # The paper's numbers stand beside ours, with its reduced-by percentages.
-    tables = paper_data()["tables"]
-    assert "(0.360, 0.620, 0.430, 0.550)" in report  # Table 2 overshoot, proposed
-    assert "(47.06, 39.22, 56.12, 60.14) %" in report  # Table 2 overshoot, reduced by
-    assert f"{tables['table5']['sddcv']['comparison'][0]:.3f}" in report
-    assert "ours, reduced by" in report
-    for preset in ("paper", "sim"):
-        for stem in ("fig3a_step1", "fig3b_step2", "fig4_sine", "fig5_voltage", "uncertainty_sine"):
-            assert (out / f"{stem}_{preset}.png").read_bytes()[:4] == b"\x89PNG"
-    for scenario in ("paper_step1", "paper_step2", "paper_sine"):
-        for method in METHODS:
-            record = load_run(out / scenario / method.label)
-            assert np.all(np.isfinite(record.eta))
-            assert record.provenance["preset"] == (method.preset or "default")
-            has_page = (out / scenario / method.label / "playback.html").is_file()
-            assert has_page == (method in PAGE_METHODS)
-    assert main(["reproduce", "--quick", "--out", str(out)]) == 2
-    assert "already exists" in capsys.readouterr().err
-    assert main(["reproduce", "--quick", "--out", str(tmp_path / "other"), "--jobs", "0"]) == 2
-    assert "jobs: expected an integer >= 1" in capsys.readouterr().err
-
-
 def test_console_script_entry_point(tmp_path):
     script = Path(sys.executable).with_name("uvms")
     command = [str(script)] if script.exists() else [shutil.which("uvms") or "uvms"]
@@ -128,12 +97,3 @@ def test_console_script_entry_point(tmp_path):
     assert "paper_step1 / pid" in result.stdout
     index = json.loads((tmp_path / "r" / "pid" / "run.json").read_text())
     assert index["controller"] == "pid" and index["status"] == "completed"
-
-
-def test_reproduce_returns_records_at_their_final_place(tmp_path):
-    out = tmp_path / "report"
-    _, outcomes = reproduce(out, quick=True, methods=(Method("pid"),), log=lambda _: None, jobs=1)
-    assert len(outcomes) == 3
-    for (scenario, label), outcome in outcomes.items():
-        assert outcome.record.path == out / scenario / label
-        assert load_run(outcome.record.path).controller == "pid"

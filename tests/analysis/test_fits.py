@@ -1,4 +1,4 @@
-"""Offline best fit of uvms_dyn.legendre: exact in the span, projection residuals, bad input."""
+"""Offline best fits (analysis.fits): exact in the span, projection residuals, bad input."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.special import eval_legendre
 
-from uvms_dyn import legendre
+from uvms_dyn.analysis import fits
 from uvms_dyn.errors import InputError
 
 OMEGA = 0.2
@@ -28,7 +28,7 @@ def test_signal_in_the_span_is_recovered_exactly():
     m = 7
     coefficients = rng.normal(size=(m + 1, 3))
     signal = legendre_design(np.sin(OMEGA * t), m) @ coefficients
-    fit = legendre.fit_time_basis(t, signal, m, OMEGA)
+    fit = fits.fit_time_basis(t, signal, m, OMEGA)
     assert np.abs(fit.residual).max() <= 1e-10
     np.testing.assert_allclose(fit.coefficients, coefficients, rtol=0, atol=1e-8)
     np.testing.assert_array_equal(fit.t, t)
@@ -42,7 +42,7 @@ def test_out_of_span_component_leaves_exactly_its_own_residual():
     m = 6
     inside = legendre_design(np.sin(OMEGA * t), m) @ rng.normal(size=m + 1)
     outside = 0.7 * np.cos(OMEGA * t)
-    fit = legendre.fit_time_basis(t, inside + outside, m, OMEGA)
+    fit = fits.fit_time_basis(t, inside + outside, m, OMEGA)
     np.testing.assert_allclose(fit.residual[:, 0], outside, rtol=0, atol=1e-10)
     np.testing.assert_allclose(fit.fitted[:, 0], inside, rtol=0, atol=1e-10)
 
@@ -58,7 +58,7 @@ def test_residual_of_a_sum_is_the_residual_of_the_out_of_span_part():
     # The projection residual of the out-of-span part, by the normal equations.
     c = np.linalg.solve(design.T @ design, design.T @ outside[mask])
     expected = outside[mask] - design @ c
-    fit = legendre.fit_time_basis(t, inside + outside, m, OMEGA, window)
+    fit = fits.fit_time_basis(t, inside + outside, m, OMEGA, window)
     np.testing.assert_allclose(fit.residual[:, 0], expected, rtol=0, atol=1e-9)
     np.testing.assert_allclose(design.T @ fit.residual[:, 0], 0.0, atol=1e-7)
     assert fit.rms[0] == pytest.approx(np.sqrt(np.mean(expected**2)), rel=1e-9)
@@ -68,38 +68,40 @@ def test_residual_of_a_sum_is_the_residual_of_the_out_of_span_part():
 def test_sweep_errors_do_not_grow_with_the_order():
     t = np.linspace(0.0, 80.0, 4001)
     signal = np.stack([np.sign(np.sin(0.3 * t)), np.exp(np.cos(0.05 * t))], axis=1)
-    sweep = legendre.sweep_time_basis(t, signal, range(0, 9), [0.1, 0.2], (5.0, 75.0))
+    sweep = fits.sweep_time_basis(t, signal, range(0, 9), [0.1, 0.2], (5.0, 75.0))
     assert sweep.rms.shape == (2, 9, 2) and sweep.peak.shape == (2, 9, 2)
     assert np.all(np.diff(sweep.rms, axis=1) <= 1e-12)
-    single = legendre.fit_time_basis(t, signal, 4, 0.2, (5.0, 75.0))
+    single = fits.fit_time_basis(t, signal, 4, 0.2, (5.0, 75.0))
     np.testing.assert_allclose(sweep.rms[1, 4], single.rms, rtol=1e-12)
+    w, m = sweep.best()
+    assert sweep.rms[w, m].mean() == sweep.rms.mean(axis=2).min()
 
 
 def test_state_basis_recovers_a_polynomial_of_the_own_angle():
     t = np.linspace(0.0, 50.0, 2001)
     eta = np.stack([40.0 + 30.0 * np.sin(0.1 * t), 100.0 + 20.0 * np.cos(0.23 * t)], axis=1)
-    x = legendre.normalised(eta)
+    x = fits.normalised(eta)
     assert np.allclose(x.min(axis=0), -1.0) and np.allclose(x.max(axis=0), 1.0)
     signal = np.stack([x[:, 0] ** 3 - 2.0 * x[:, 0], 0.5 + x[:, 1] ** 2], axis=1)
-    fit = legendre.fit_state_basis(t, eta, signal, 3)
+    fit = fits.fit_state_basis(t, eta, signal, 3)
     assert np.abs(fit.residual).max() <= 1e-10
     # A dependence on the other joint's angle is outside the 'own' basis, inside 'all'.
     coupled = signal + np.stack([x[:, 1] ** 2, x[:, 0]], axis=1)
-    assert legendre.fit_state_basis(t, eta, coupled, 3, inputs="own").rms.min() > 0.05
+    assert fits.fit_state_basis(t, eta, coupled, 3, inputs="own").rms.min() > 0.05
     assert (
-        np.abs(legendre.fit_state_basis(t, eta, coupled, 3, inputs="all").residual).max() <= 1e-10
+        np.abs(fits.fit_state_basis(t, eta, coupled, 3, inputs="all").residual).max() <= 1e-10
     )
-    sweep = legendre.sweep_state_basis(t, eta, coupled, [1, 2, 3], inputs="all")
+    sweep = fits.sweep_state_basis(t, eta, coupled, [1, 2, 3], inputs="all")
     assert sweep.rms.shape == (1, 3, 2) and np.isnan(sweep.omegas).all()
 
 
 def test_normalised_with_bounds_and_a_joint_that_did_not_move():
     eta = np.array([[10.0, 5.0], [20.0, 5.0], [30.0, 5.0]])
-    np.testing.assert_allclose(legendre.normalised(eta)[:, 0], [-1.0, 0.0, 1.0])
-    np.testing.assert_array_equal(legendre.normalised(eta)[:, 1], 0.0)
+    np.testing.assert_allclose(fits.normalised(eta)[:, 0], [-1.0, 0.0, 1.0])
+    np.testing.assert_array_equal(fits.normalised(eta)[:, 1], 0.0)
     bounds = np.array([[0.0, 40.0], [0.0, 10.0]])
     np.testing.assert_allclose(
-        legendre.normalised(eta, bounds), [[-0.5, 0.0], [0.0, 0.0], [0.5, 0.0]]
+        fits.normalised(eta, bounds), [[-0.5, 0.0], [0.0, 0.0], [0.5, 0.0]]
     )
 
 
@@ -107,9 +109,9 @@ def test_normalised_with_bounds_and_a_joint_that_did_not_move():
 def test_negative_or_fractional_order_is_rejected(m):
     t = np.linspace(0.0, 10.0, 11)
     with pytest.raises(InputError, match="m: expected an integer polynomial order"):
-        legendre.fit_time_basis(t, np.sin(t), m, OMEGA)
+        fits.fit_time_basis(t, np.sin(t), m, OMEGA)
     with pytest.raises(InputError, match="m: expected an integer polynomial order"):
-        legendre.sweep_state_basis(t, t[:, None], np.sin(t), [2, m])
+        fits.sweep_state_basis(t, t[:, None], np.sin(t), [2, m])
 
 
 @pytest.mark.parametrize(
@@ -124,20 +126,28 @@ def test_negative_or_fractional_order_is_rejected(m):
 def test_window_outside_the_record_is_rejected(window, message):
     t = np.linspace(0.0, 10.0, 11)
     with pytest.raises(InputError, match=message):
-        legendre.fit_time_basis(t, np.sin(t), 2, OMEGA, window)
+        fits.fit_time_basis(t, np.sin(t), 2, OMEGA, window)
 
 
-def test_other_bad_arguments_are_rejected():
-    t = np.linspace(0.0, 10.0, 11)
-    with pytest.raises(InputError, match="omega: expected a finite basis frequency > 0"):
-        legendre.fit_time_basis(t, np.sin(t), 2, 0.0)
-    with pytest.raises(InputError, match=r"signal: expected shape \(11,\) or \(11, n\)"):
-        legendre.fit_time_basis(t, np.ones(10), 2, OMEGA)
-    with pytest.raises(InputError, match="signal: contains NaN"):
-        legendre.fit_time_basis(t, np.full(11, np.nan), 2, OMEGA)
-    with pytest.raises(InputError, match="inputs: 'both' is not one of"):
-        legendre.fit_state_basis(t, t[:, None], np.sin(t), 2, inputs="both")
-    with pytest.raises(InputError, match="eta: 2 joints but signal has 1 columns"):
-        legendre.fit_state_basis(t, np.ones((11, 2)), np.sin(t), 2)
-    with pytest.raises(InputError, match="orders: expected at least one"):
-        legendre.sweep_time_basis(t, np.sin(t), [], [OMEGA])
+T11 = np.linspace(0.0, 10.0, 11)
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda: fits.fit_time_basis(T11, np.sin(T11), 2, 0.0),
+         "omega: expected a finite basis frequency > 0"),
+        (lambda: fits.fit_time_basis(T11, np.ones(10), 2, OMEGA),
+         r"signal: expected shape \(11,\) or \(11, n\)"),
+        (lambda: fits.fit_time_basis(T11, np.full(11, np.nan), 2, OMEGA), "signal: contains NaN"),
+        (lambda: fits.fit_state_basis(T11, T11[:, None], np.sin(T11), 2, inputs="both"),
+         "inputs: 'both' is not one of"),
+        (lambda: fits.fit_state_basis(T11, np.ones((11, 2)), np.sin(T11), 2),
+         "eta: 2 joints but signal has 1 columns"),
+        (lambda: fits.sweep_time_basis(T11, np.sin(T11), [], [OMEGA]),
+         "orders: expected at least one"),
+    ],
+)  # fmt: skip
+def test_other_bad_arguments_are_rejected(call, message):
+    with pytest.raises(InputError, match=message):
+        call()

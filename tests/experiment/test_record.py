@@ -3,20 +3,15 @@
 from __future__ import annotations
 
 import json
+import shutil
 import tomllib
 
 import numpy as np
 import pytest
 
 from uvms_dyn.errors import RunRecordError
-from uvms_dyn.experiment.record import (
-    ARRAY_FIELDS,
-    FILES,
-    RunRecord,
-    load_run,
-    provenance,
-    write_run,
-)
+from uvms_dyn.experiment.provenance import provenance
+from uvms_dyn.experiment.record import ARRAY_FIELDS, FILES, RunRecord, load_run, write_run
 
 
 def synthetic_record(samples=50, seed=3, diverged=False):
@@ -125,24 +120,31 @@ def test_figures_are_written_into_the_run(tmp_path):
     assert (tmp_path / "run" / "angles.png").read_bytes() == b"png"
 
 
-def test_load_errors(tmp_path):
-    with pytest.raises(RunRecordError, match="does not exist"):
-        load_run(tmp_path / "nothing")
-    (tmp_path / "empty").mkdir()
-    with pytest.raises(RunRecordError, match=r"missing .*trajectory\.npz"):
-        load_run(tmp_path / "empty")
-    write_run(synthetic_record(), tmp_path / "run")
-    arrays = dict(np.load(tmp_path / "run" / "trajectory.npz"))
-    del arrays["H_true"]
-    np.savez(tmp_path / "run" / "trajectory.npz", **arrays)
-    with pytest.raises(RunRecordError, match=r"missing arrays \['H_true'\]"):
-        load_run(tmp_path / "run")
-    arrays["H_true"] = np.zeros((3, 4))
-    np.savez(tmp_path / "run" / "trajectory.npz", **arrays)
-    with pytest.raises(RunRecordError, match=r"'H_true' has shape \(3, 4\), expected \(50, 4\)"):
-        load_run(tmp_path / "run")
-    arrays["H_true"] = np.zeros((50, 4))
-    np.savez(tmp_path / "run" / "trajectory.npz", **arrays)
-    (tmp_path / "run" / "run.json").write_text("{")
-    with pytest.raises(RunRecordError, match="unreadable metadata"):
-        load_run(tmp_path / "run")
+def _rewrite_trajectory(run, change):
+    arrays = dict(np.load(run / "trajectory.npz"))
+    change(arrays)
+    np.savez(run / "trajectory.npz", **arrays)
+
+
+def _empty(run):
+    for path in run.iterdir():
+        path.unlink()
+
+
+@pytest.mark.parametrize(
+    ("damage", "message"),
+    [
+        (shutil.rmtree, "does not exist"),
+        (_empty, r"missing .*trajectory\.npz"),
+        (lambda run: _rewrite_trajectory(run, lambda a: a.pop("H_true")),
+         r"missing arrays \['H_true'\]"),
+        (lambda run: _rewrite_trajectory(run, lambda a: a.update(H_true=np.zeros((3, 4)))),
+         r"'H_true' has shape \(3, 4\), expected \(50, 4\)"),
+        (lambda run: (run / "run.json").write_text("{"), "unreadable metadata"),
+    ],
+)  # fmt: skip
+def test_load_errors(tmp_path, damage, message):
+    run = write_run(synthetic_record(), tmp_path / "run").path
+    damage(run)
+    with pytest.raises(RunRecordError, match=message):
+        load_run(run)
