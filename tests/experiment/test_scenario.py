@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import re
 import tomllib
 
 import numpy as np
@@ -13,7 +14,7 @@ from uvms_dyn.errors import ScenarioError
 from uvms_dyn.experiment.build import build_plant
 from uvms_dyn.experiment.reference import SineReference, StepReference
 from uvms_dyn.experiment.scenario import Scenario, load_scenario, with_duration
-from uvms_dyn.experiment.schema import toml_text
+from uvms_dyn.experiment.schema import describe, toml_text
 from uvms_dyn.paper import paper_data
 
 SHIPPED = sorted(SCENARIO_DIR.glob("*.toml"))
@@ -238,3 +239,25 @@ def test_density_zero_is_the_dry_arm():
     assert np.abs(terms.gravity).max() > 1.0
     with pytest.raises(ScenarioError, match=r"water.density' = -1"):
         load_scenario("paper_step1", ["water.density=-1"])
+
+
+EXAMPLES = ("step1", "sine")
+
+
+def test_every_key_is_documented_here_and_in_the_commented_examples():
+    rows = describe(Scenario)
+    assert {row.key for row in rows} >= {
+        "kind", "arm.urdf", "hold.angles", "reference.period", "simulation.plant_step",
+        "actuator.dead_time", "water.current.model", "water.current.*", "metrics.window",
+        "controllers.options",
+    }  # fmt: skip
+    examples = {name: (SCENARIO_DIR / f"paper_{name}.toml").read_text() for name in EXAMPLES}
+    for row in rows:
+        assert row.doc, row.key
+        leaf = row.key.rsplit(".", 1)[-1]
+        if leaf == "*":
+            continue
+        example = examples["sine" if row.when == "kind = 'sine'" else "step1"]
+        assert re.search(rf"\b{leaf}\b", example), f"{row.key} is not in the commented example"
+    duration = next(row for row in rows if row.key == "simulation.duration")
+    assert (duration.default, duration.bound, duration.unit) == ("required", "> 0", "s")

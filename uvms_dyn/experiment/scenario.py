@@ -137,7 +137,7 @@ class ControllersSection(Section):
     names: tuple[str, ...] = names((), what="controller", doc="the scenario's controllers")
     options: Mapping[str, ControllerChoice] = custom(
         _read_options, _write_options,
-        doc="per controller: preset = \"paper\" | \"sim\" and parameter overrides",
+        doc='per controller: preset = "paper" | "sim" and parameter overrides; default: none',
     )
 
     def choice(self, name: str) -> ControllerChoice:

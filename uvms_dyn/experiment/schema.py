@@ -17,8 +17,10 @@ of documentation:
 (suggesting the nearest valid one), checks every value and then the section as a whole
 (:meth:`Section.check`); :meth:`Section.to_table` writes every resolved value back as plain
 TOML-ready data, so that reading what was written gives an equal section (sections compare by
-that data). Every problem is a :class:`~uvms_dyn.errors.ScenarioError` naming the file or the
-``--set`` override (:class:`Sources`), the dotted key and the value.
+that data). :func:`toml_text` writes such data as TOML; :func:`describe` lists every key with
+its kind, default, bound, unit and meaning. Every problem is a
+:class:`~uvms_dyn.errors.ScenarioError` naming the file or the ``--set`` override
+(:class:`Sources`), the dotted key and the value.
 
 A default may depend on what was read before it: a callable ``default(context, values)``
 receives the context (the file, and the keys and sections read so far on the levels above) and
@@ -30,7 +32,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, fields
-from typing import Any, Self
+from typing import Any, NamedTuple, Self
 
 import numpy as np
 import tomli_w
@@ -106,7 +108,9 @@ class Table:
 
     def text(self, name: str, default: Any, choices: Sequence[str] | None = None) -> str:
         """A string, one of ``choices`` when given."""
-        value = self.raw(name, default)
+        value = self.raw(name, None if default is REQUIRED else default)
+        if value is None:
+            raise self.error(self.key(name), value, "is required")
         if not isinstance(value, str):
             raise self.error(self.key(name), value, "expected a string")
         if choices is not None and value not in choices:
@@ -426,6 +430,57 @@ def _read(table: Table, name: str, key: Key, context: Context, values: dict[str,
     if key.kind == "derived":
         return key.read(table, context, values)  # type: ignore[misc]
     raise ValueError(f"unknown key kind {key.kind!r}")
+
+
+# --------------------------------------------------------------------------- documenting
+
+
+class KeyDoc(NamedTuple):
+    """One key of a section, as a reference table row.
+
+    Attributes:
+        key: The dotted key (``simulation.duration``; ``water.current.*`` for free keys).
+        kind: How it is read (see :class:`Key`).
+        default: Its default as text: a value, ``required``, ``absent`` or ``see doc``.
+        bound: Its bound or choices, or ``""``.
+        unit: Its unit, or ``""``.
+        doc: What it means.
+        when: The condition under which the key exists (``kind = 'sine'``), or ``""``.
+    """
+
+    key: str
+    kind: str
+    default: str
+    bound: str
+    unit: str
+    doc: str
+    when: str = ""
+
+
+def describe(cls: type[Section], prefix: str = "", when: str = "") -> list[KeyDoc]:
+    """Every key of a section class and of its nested sections, in reading order."""
+    rows: list[KeyDoc] = []
+    for name, key in keys(cls):
+        if key.kind == "derived":
+            continue
+        if key.kind == "section":
+            if key.by is None:
+                rows += describe(key.sections, f"{prefix}{name}.", when)  # type: ignore[arg-type]
+                continue
+            for choice, chosen in key.sections.items():  # type: ignore[union-attr]
+                rows += describe(chosen, f"{prefix}{name}.", f"{prefix}{key.by} = {choice!r}")
+            continue
+        if callable(key.default) or key.kind == "custom":
+            default = "see doc"
+        elif key.default is REQUIRED:
+            default = "required"
+        elif key.default is None:
+            default = "absent"
+        else:
+            default = repr(_plain(key.default, [name]))
+        dotted = f"{prefix}*" if key.inline else f"{prefix}{name}"
+        rows.append(KeyDoc(dotted, key.kind, default, key.bound(), key.unit, key.doc, when))
+    return rows
 
 
 # --------------------------------------------------------------------------- writing

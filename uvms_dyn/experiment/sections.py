@@ -26,6 +26,7 @@ from uvms_dyn.experiment.schema import (
     derived,
     integer,
     interval,
+    keys,
     names,
     number,
     optional_number,
@@ -78,7 +79,7 @@ class ArmSection(Section):
     """
 
     urdf: Path = custom(
-        _read_urdf, str, doc="URDF file; empty: the shipped arm; relative to the scenario file"
+        _read_urdf, str, doc='URDF file; "" (default): the shipped arm; relative: to the scenario'
     )
     model: ArmModel = derived(_load_arm, doc="the arm loaded from urdf")
     controlled: tuple[str, ...] = names(
@@ -234,8 +235,11 @@ class ActuatorSection(Section):
     @property
     def overrides(self) -> dict[str, float]:
         """Actuator parameter → value for every joint, of the parameters set here."""
-        table = self.to_table()
-        return {name: value for name, value in table.items() if name != "model"}
+        return {
+            name: getattr(self, name)
+            for name, key in keys(type(self))
+            if key.kind == "optional_number" and getattr(self, name) is not None
+        }
 
 
 # --------------------------------------------------------------------------- [water]
