@@ -8,7 +8,7 @@ import pytest
 
 from uvms_dyn.assets import SCENARIO_DIR
 from uvms_dyn.cli import main
-from uvms_dyn.experiment.schema import toml_text
+from uvms_dyn.experiment.tomlio import toml_text
 
 
 @pytest.mark.parametrize("command", ["run", "bounds", "view"])

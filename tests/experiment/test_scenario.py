@@ -14,7 +14,8 @@ from uvms_dyn.errors import ScenarioError
 from uvms_dyn.experiment.build import build_plant
 from uvms_dyn.experiment.reference import SineReference, StepReference
 from uvms_dyn.experiment.scenario import Scenario, load_scenario, with_duration
-from uvms_dyn.experiment.schema import describe, toml_text
+from uvms_dyn.experiment.schema import describe
+from uvms_dyn.experiment.tomlio import toml_text
 from uvms_dyn.paper import paper_data
 
 SHIPPED = sorted(SCENARIO_DIR.glob("*.toml"))

@@ -30,7 +30,7 @@ import numpy as np
 
 from uvms_dyn.errors import RunRecordError
 from uvms_dyn.experiment.atomic import new_directory
-from uvms_dyn.experiment.schema import toml_text
+from uvms_dyn.experiment.tomlio import toml_text
 
 #: Array fields of ``trajectory.npz``: name → (shape description, unit).
 ARRAY_FIELDS: dict[str, tuple[str, str]] = {

@@ -14,7 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uvms_dyn.experiment.schema import Context, Section, Table, number, numbers
+from uvms_dyn.experiment.schema import Context, Section, number, numbers
+from uvms_dyn.experiment.tomlio import Table
 
 
 def _joint_count(context: Context) -> int:

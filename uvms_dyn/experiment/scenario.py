@@ -12,7 +12,7 @@ every key.
 Each section is a frozen dataclass whose fields declare their keys once
 (:mod:`uvms_dyn.experiment.schema`): the same declaration reads a table, checks it and
 writes it back (:meth:`Scenario.to_mapping`; as TOML text with
-:func:`~uvms_dyn.experiment.schema.toml_text`), so that :func:`load_scenario` reads a
+:func:`~uvms_dyn.experiment.tomlio.toml_text`), so that :func:`load_scenario` reads a
 written scenario back to an equal one. Every problem is a
 :class:`~uvms_dyn.errors.ScenarioError` naming the file (or the ``--set`` override), the key
 and the value: unknown keys (with the nearest valid key suggested), wrong types or lengths,
@@ -35,17 +35,7 @@ from uvms_dyn import assets
 from uvms_dyn.errors import ControllerError, ScenarioError, did_you_mean
 from uvms_dyn.experiment.overrides import apply_overrides
 from uvms_dyn.experiment.reference import REFERENCES, SineReference, StepReference
-from uvms_dyn.experiment.schema import (
-    Context,
-    Section,
-    Sources,
-    Table,
-    custom,
-    derived,
-    names,
-    section,
-    text,
-)
+from uvms_dyn.experiment.schema import Context, Section, custom, derived, names, section, text
 from uvms_dyn.experiment.sections import (
     ActuatorSection,
     ArmSection,
@@ -55,6 +45,7 @@ from uvms_dyn.experiment.sections import (
     SimulationSection,
     WaterSection,
 )
+from uvms_dyn.experiment.tomlio import Sources, Table
 
 KINDS = tuple(REFERENCES)
 """The scenario kinds: the reference each names."""

@@ -21,7 +21,6 @@ from uvms_dyn.errors import InputError, ModelError, did_you_mean
 from uvms_dyn.experiment.schema import (
     Context,
     Section,
-    Table,
     custom,
     derived,
     integer,
@@ -33,6 +32,7 @@ from uvms_dyn.experiment.schema import (
     section,
     text,
 )
+from uvms_dyn.experiment.tomlio import Table
 from uvms_dyn.plant.arm import ACTUATOR_MODELS, ArmModel, load_arm
 from uvms_dyn.plant.water import CURRENT_MODELS, CurrentModel, make_current
 
