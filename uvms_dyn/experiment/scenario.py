@@ -190,7 +190,7 @@ class Scenario(Section):
 
     @property
     def plant_step(self) -> float:
-        """The plant's RK4 step [s], ``simulation.plant_step``."""
+        """The plant's RK4 step [s], ``simulation.plant_step`` (read here by the stiffness test)."""
         return self.simulation.plant_step
 
     def controller_names(self, requested: Sequence[str] = ()) -> tuple[str, ...]:

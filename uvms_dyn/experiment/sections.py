@@ -72,8 +72,8 @@ class ArmSection(Section):
     """``[arm]``: the arm and the joints the controller drives.
 
     Attributes:
-        urdf: The URDF file (written as given, resolved: the shipped arm for ``""``, a
-            relative path from the scenario file's folder).
+        urdf: The URDF file, resolved (the shipped arm for ``""``; a relative path from the
+            scenario file's folder) and written so.
         model: The arm loaded from it (not a key).
         controlled: Joints the controller drives, in the paper's order, length n.
     """

@@ -46,9 +46,9 @@ def report_markdown(
     outcomes: Mapping[tuple[str, str], RunOutcome],
     methods: Sequence[Method],
     quick: bool,
-    figures: Sequence[str],
+    figure_names: Sequence[str],
 ) -> str:
-    """The whole ``report.md``."""
+    """The whole ``report.md`` but its bound-validation section (:func:`bounds_section`)."""
     scenarios = {o.scenario: o for o in outcomes.values() if o.record is not None}
     lines = [
         "# uvms reproduce: Yang et al. 2020, Section 4, in simulation",
@@ -90,9 +90,9 @@ def report_markdown(
     lines += ["## Agreement with the paper's claims", ""]
     lines += [f"- {note}" for note in comparison_notes(outcomes, methods)]
     lines.append("")
-    if figures:
+    if figure_names:
         lines += ["## Figures", ""]
-        lines += [f"![{name}]({name})" for name in figures]
+        lines += [f"![{name}]({name})" for name in figure_names]
         lines.append("")
     return "\n".join(lines)
 
