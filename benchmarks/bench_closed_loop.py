@@ -20,8 +20,8 @@ import time
 from pathlib import Path
 
 from uvms_dyn.errors import SimulationDiverged
-from uvms_dyn.experiment.scenario import load_scenario, with_duration
 from uvms_dyn.experiment.loop import simulate
+from uvms_dyn.experiment.scenario import load_scenario, with_duration
 from uvms_dyn.reproduce.experiments import METHODS
 from uvms_dyn.reproduce.report import reproduce
 

@@ -22,8 +22,8 @@ import time
 import numpy as np
 
 from uvms_dyn.errors import SimulationDiverged
-from uvms_dyn.experiment.scenario import load_scenario
 from uvms_dyn.experiment.loop import simulate
+from uvms_dyn.experiment.scenario import load_scenario
 from uvms_dyn.reproduce.experiments import METHODS
 
 METRICS = {

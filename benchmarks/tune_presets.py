@@ -66,8 +66,8 @@ from uvms_control.fat import lyapunov_p0
 
 from uvms_dyn import metrics
 from uvms_dyn.errors import SimulationDiverged
-from uvms_dyn.experiment.scenario import ControllerChoice, ControllersSection, load_scenario
 from uvms_dyn.experiment.loop import simulate
+from uvms_dyn.experiment.scenario import ControllerChoice, ControllersSection, load_scenario
 
 TUNING_SCENARIOS = ("tuning_step", "tuning_sine")
 SDDCV_WEIGHT = 1.0
