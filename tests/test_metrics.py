@@ -458,8 +458,9 @@ def test_run_metrics_adds_the_event_lags_beside_the_unchanged_keys():
     n = eta.shape[1]
     reference = SimpleNamespace(period=PERIOD, offset=OFFSET)
     scenario = SimpleNamespace(
-        kind="sine", controlled=("a", "b", "c", "d"), control_period=0.01,
-        window=(100.0, 300.0), reference=reference,
+        kind="sine", arm=SimpleNamespace(controlled=("a", "b", "c", "d")),
+        simulation=SimpleNamespace(control_period=0.01),
+        metrics=SimpleNamespace(window=(100.0, 300.0)), reference=reference,
     )  # fmt: skip
     arrays = {
         "t": t, "eta": eta, "eta_des": eta_des, "eta_ddot": np.zeros((t.size, n)),

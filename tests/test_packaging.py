@@ -23,7 +23,7 @@ from pathlib import Path
 import pytest
 
 from uvms_dyn import assets
-from uvms_dyn.experiment.record import provenance
+from uvms_dyn.experiment.provenance import provenance
 
 REPOSITORY = Path(__file__).resolve().parents[1]
 PYPROJECT = tomllib.loads((REPOSITORY / "pyproject.toml").read_text())

@@ -9,8 +9,9 @@ import pinocchio as pin
 import pytest
 
 from tests.support.reference_plant import ARM_NAMES, arm_by_name, random_state
+from uvms_dyn.experiment.build import build_plant
+from uvms_dyn.experiment.loop import simulate
 from uvms_dyn.experiment.scenario import load_scenario, with_duration
-from uvms_dyn.experiment.simulate import build_plant, simulate
 from uvms_dyn.plant.actuator import ActuatorBank, DelayLine
 from uvms_dyn.plant.compiled import CompiledPlant, ExactDelayLine, exact_delays
 from uvms_dyn.plant.dynamics import ActuatedPlant, Plant, chain_layout
@@ -240,10 +241,10 @@ CURRENTS = {
 
 def initial_state(scenario, plant):
     """At rest at the reference's start, held joints at their hold angle, shape (3 nv,)."""
-    arm = scenario.arm
+    arm = scenario.arm.model
     eta = np.empty(arm.nv)
-    eta[[arm.joint_index(name) for name in scenario.controlled]] = scenario.reference.initial
-    for name, angle in scenario.hold_angles.items():
+    eta[[arm.joint_index(name) for name in scenario.arm.controlled]] = scenario.reference.initial
+    for name, angle in scenario.hold.angles.items():
         eta[arm.joint_index(name)] = angle
     return plant.state(arm.to_joint(eta), np.zeros(arm.nv))
 
@@ -251,8 +252,8 @@ def initial_state(scenario, plant):
 def recorded_commands(scenario):
     """The signed joint commands of a closed-loop run of the scenario, shape (N, nv) [V]."""
     record = simulate(scenario, "pid", progress=False)
-    arm = scenario.arm
-    columns = [arm.joint_index(name) for name in scenario.controlled]
+    arm = scenario.arm.model
+    columns = [arm.joint_index(name) for name in scenario.arm.controlled]
     signs = np.array([joint.angle_map.sign for joint in arm.joints])
     full = np.zeros((record.samples, arm.nv))
     full[:, columns] = record.U
@@ -280,14 +281,14 @@ def test_compiled_sample_matches_the_python_substeps(current, method, plant_step
     compiled = CompiledPlant(plant, method)
     step_of = python_step(method, plant)
     assert set(plant.actuators.models) == {"valve"} and plant.actuators.delay_steps.min() > 0
-    h, substeps = scenario.plant_step, round(scenario.control_period / scenario.plant_step)
+    h, substeps = scenario.simulation.plant_step, scenario.simulation.substeps
     commands = recorded_commands(scenario)
     assert len(commands) >= 300
     y = initial_state(scenario, plant)
     y_compiled = y.copy()
     fifo, fifo_compiled = plant.actuators.delay_line(), compiled.delay_line()
     for k, command in enumerate(commands):
-        t = k * scenario.control_period
+        t = k * scenario.simulation.control_period
         result = compiled.advance(
             y_compiled, command, fifo_compiled, compiled.current_table(t, substeps), substeps
         )

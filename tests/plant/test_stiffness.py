@@ -28,7 +28,8 @@ def _jacobian(plant: ActuatedPlant, y: np.ndarray, command: np.ndarray) -> np.nd
 
 def test_stiffest_mode_at_rest_is_stable_for_rk4():
     """At rest (where the friction's tanh is steepest) over seeded random poses, |λ h| < 2.785."""
-    step = max(load_scenario(path).plant_step for path in sorted(SCENARIO_DIR.glob("*.toml")))
+    scenarios = [load_scenario(path) for path in sorted(SCENARIO_DIR.glob("*.toml"))]
+    step = max(scenario.simulation.plant_step for scenario in scenarios)
     arm = load_arm()
     plant = ActuatedPlant(Plant(arm), ActuatorBank(arm, step))
     rng = np.random.default_rng(11)
