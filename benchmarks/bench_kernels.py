@@ -250,7 +250,7 @@ def timings(repeats: int) -> tuple[float, float]:
     one = compiled.current_table(0.0, 1)
     many = compiled.current_table(0.0, substeps)
     outputs = (np.empty(nv), np.empty(3 * nv), np.empty(nv))
-    line = compiled.delay_line()
+    line = plant.actuators.delay_line()
 
     def compiled_steps(table: np.ndarray, count: int) -> Callable[[], None]:
         def run() -> None:
@@ -261,7 +261,7 @@ def timings(repeats: int) -> tuple[float, float]:
                 command,
                 line.buffer,
                 0,
-                line.delay,
+                line.delays,
                 table,
                 advance.RK4,
                 STEP,

@@ -59,13 +59,12 @@ def test_dead_time_measured_from_a_step_equals_the_parameter(dead_time):
     np.testing.assert_allclose((first_moved - start) * STEP, dead_time, atol=1e-12)
 
 
-def test_dead_time_not_a_multiple_of_the_step_is_rounded_and_logged(caplog):
+def test_dead_time_not_a_multiple_of_the_step_is_kept_exact():
     arm = arm_by_name("uvms_arm")
-    with caplog.at_level("INFO", logger="uvms_dyn.plant.actuator"):
-        bank = ActuatorBank(arm, STEP, overrides={"elbow": {"dead_time": 0.0526}})
-    assert bank.delay_steps[arm.joint_index("elbow")] == 53
-    assert "elbow" in caplog.text and "53 steps" in caplog.text
-    assert ActuatorBank(arm, STEP, model="ideal").delay_steps.tolist() == [0] * arm.nv
+    bank = ActuatorBank(arm, STEP, overrides={"elbow": {"dead_time": 0.0526}})
+    assert bank.delays[arm.joint_index("elbow")] == 0.0526 / STEP
+    assert bank.delays[arm.joint_index("elbow")] % 1.0 > 0.1
+    assert ActuatorBank(arm, STEP, model="ideal").delays.tolist() == [0.0] * arm.nv
 
 
 def test_lag_follows_a_first_order_response_after_the_dead_time():

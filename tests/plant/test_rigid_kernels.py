@@ -13,7 +13,7 @@ from uvms_dyn.experiment.build import build_plant
 from uvms_dyn.experiment.loop import simulate
 from uvms_dyn.experiment.scenario import load_scenario, with_duration
 from uvms_dyn.plant.actuator import ActuatorBank, DelayLine
-from uvms_dyn.plant.compiled import CompiledPlant, ExactDelayLine, exact_delays
+from uvms_dyn.plant.compiled import CompiledPlant
 from uvms_dyn.plant.dynamics import ActuatedPlant, Plant, chain_layout
 from uvms_dyn.plant.integrate import rk4_step, rosenbrock_step
 from uvms_dyn.plant.kernels import plant as plant_kernels
@@ -190,13 +190,23 @@ def command_sequence(rng, steps, nv):
     return np.repeat(rng.uniform(-20.0, 20.0, (steps // 8 + 1, nv)), 8, axis=0)[:steps]
 
 
-def test_whole_step_delays_give_the_fifo_entries_bit_for_bit():
+def delayed_by_steps(commands, steps, initial):
+    """An independent FIFO: the command of plant step n − d (``initial`` before the start)."""
+    history = np.vstack([np.tile(initial, (int(steps.max()) + 1, 1)), commands])
+    offset = int(steps.max()) + 1
+    rows = np.arange(commands.shape[0])[:, None] + offset - steps[None, :]
+    return np.take_along_axis(history, rows, axis=0)
+
+
+def test_whole_step_delays_give_the_delayed_commands_bit_for_bit():
     rng = np.random.default_rng(17)
     steps = np.array([0, 1, 3, 7, 40])
-    fifo = DelayLine(steps, np.full(5, 2.0))
-    exact = ExactDelayLine(steps.astype(float), np.full(5, 2.0))
-    for command in command_sequence(rng, 300, 5):
-        np.testing.assert_array_equal(exact.push(command), fifo.push(command))
+    initial = np.full(5, 2.0)
+    fifo = DelayLine(steps, initial)
+    commands = command_sequence(rng, 300, 5)
+    expected = delayed_by_steps(commands, steps, initial)
+    for command, wanted in zip(commands, expected, strict=True):
+        np.testing.assert_array_equal(fifo.push(command), wanted)
 
 
 def test_fractional_delays_interpolate_the_neighbouring_commands():
@@ -205,21 +215,23 @@ def test_fractional_delays_interpolate_the_neighbouring_commands():
     whole = np.floor(delay).astype(np.int64)
     fraction = delay - whole
     initial = rng.uniform(-1.0, 1.0, 5)
-    before, after = DelayLine(whole, initial), DelayLine(whole + 1, initial)
-    exact = ExactDelayLine(delay, initial)
-    for command in command_sequence(rng, 300, 5):
-        expected = (1.0 - fraction) * before.push(command) + fraction * after.push(command)
-        np.testing.assert_allclose(exact.push(command), expected, rtol=0.0, atol=1e-14)
+    commands = command_sequence(rng, 300, 5)
+    before = delayed_by_steps(commands, whole, initial)
+    after = delayed_by_steps(commands, whole + 1, initial)
+    fifo = DelayLine(delay, initial)
+    for k, command in enumerate(commands):
+        expected = (1.0 - fraction) * before[k] + fraction * after[k]
+        np.testing.assert_allclose(fifo.push(command), expected, rtol=0.0, atol=1e-14)
 
 
-def test_exact_delays_are_whole_for_multiples_of_the_step_and_fractional_otherwise():
+def test_delays_are_whole_for_multiples_of_the_step_and_fractional_otherwise():
     arm = arm_by_name("uvms_arm")
     overrides = {name: {"dead_time": 0.05} for name in arm.joint_names}
     whole = ActuatorBank(arm, 0.00125, "valve", overrides)
-    np.testing.assert_array_equal(exact_delays(whole), whole.delay_steps)
+    np.testing.assert_array_equal(whole.delays, 40.0)
     fractional = ActuatorBank(arm, 0.0015, "valve", overrides)
-    np.testing.assert_allclose(exact_delays(fractional), 0.05 / 0.0015, rtol=1e-15)
-    np.testing.assert_array_equal(exact_delays(ActuatorBank(arm, 0.0015, "ideal")), 0.0)
+    np.testing.assert_allclose(fractional.delays, 0.05 / 0.0015, rtol=1e-15)
+    np.testing.assert_array_equal(ActuatorBank(arm, 0.0015, "ideal").delays, 0.0)
 
 
 # --------------------------------------------------------------------------- one sample
@@ -280,13 +292,13 @@ def test_compiled_sample_matches_the_python_substeps(current, method, plant_step
     plant = build_plant(scenario)
     compiled = CompiledPlant(plant, method)
     step_of = python_step(method, plant)
-    assert set(plant.actuators.models) == {"valve"} and plant.actuators.delay_steps.min() > 0
+    assert set(plant.actuators.models) == {"valve"} and plant.actuators.delays.min() > 0
     h, substeps = scenario.simulation.plant_step, scenario.simulation.substeps
     commands = recorded_commands(scenario)
     assert len(commands) >= 300
     y = initial_state(scenario, plant)
     y_compiled = y.copy()
-    fifo, fifo_compiled = plant.actuators.delay_line(), compiled.delay_line()
+    fifo, fifo_compiled = plant.actuators.delay_line(), plant.actuators.delay_line()
     for k, command in enumerate(commands):
         t = k * scenario.simulation.control_period
         result = compiled.advance(
@@ -311,12 +323,12 @@ def test_compiled_sample_with_a_fractional_dead_time_matches_the_python_substeps
     overrides = {name: {"dead_time": 0.05} for name in arm.joint_names}
     plant = ActuatedPlant(Plant(arm), ActuatorBank(arm, 0.0015, "valve", overrides))
     compiled = CompiledPlant(plant)
-    assert np.all(compiled.delay % 1.0 > 0.3)
+    assert np.all(plant.actuators.delays % 1.0 > 0.3)
     substeps = 7
     rng = np.random.default_rng(19)
     y = plant.state(arm.to_joint(np.array([90.0, 100.0, 120.0, 150.0, 90.0])), np.zeros(arm.nv))
     y_compiled = y.copy()
-    fifo, fifo_compiled = compiled.delay_line(), compiled.delay_line()
+    fifo, fifo_compiled = plant.actuators.delay_line(), plant.actuators.delay_line()
     currents = np.zeros((substeps, 4, 3))
     commands = np.repeat(rng.uniform(-15.0, 15.0, (20, arm.nv)), 10, axis=0)
     for k, command in enumerate(commands):
@@ -343,7 +355,7 @@ def test_a_state_that_becomes_non_finite_stops_the_sample_at_that_step():
             python_steps = n
             break
     assert python_steps is not None and python_steps > 1
-    result = compiled.advance(y, command, compiled.delay_line(), np.zeros((1000, 4, 3)), 1000)
+    result = compiled.advance(y, command, plant.actuators.delay_line(), np.zeros((1000, 4, 3)), 1000)
     assert (result.status, result.steps) == (STATUS_NON_FINITE, python_steps)
     assert not np.all(np.isfinite(y))
     assert math.isfinite(result.rate[0])

@@ -299,28 +299,37 @@ def _dynamics_rows(
     return rows
 
 
-def delayed_command(U: np.ndarray, delay_steps: np.ndarray, substeps: int) -> np.ndarray:
+def delayed_command(U: np.ndarray, delays: np.ndarray, substeps: int) -> np.ndarray:
     """The command the actuator sees at each controller sample, U(t − T_d) [V].
 
-    The simulator holds U_k over the ``substeps`` plant steps of sample k and
-    delays joint j by ``delay_steps[j]`` plant steps (a FIFO that starts at 0 V),
-    so at sample k joint j sees U[k − ⌈d_j/substeps⌉], or 0 before the start.
+    The simulator holds U_k over the ``substeps`` plant steps of sample k and delays
+    joint j by d_j plant steps through :class:`~uvms_dyn.plant.actuator.DelayLine` (a FIFO
+    that starts at 0 V): over the first plant step p = k·substeps of sample k, joint j sees
+    (1 − f) u[p − m] + f u[p − m − 1], m = ⌊d_j⌋, f = d_j − m, where u[p] is the command
+    held over plant step p (U of its sample, 0 before the start).
 
     Args:
         U: Commands per controller sample [V], shape (N, n).
-        delay_steps: Dead time per joint in plant steps d_j >= 0, shape (n,).
+        delays: Dead time per joint in plant steps d_j >= 0, float, shape (n,).
         substeps: Plant steps per controller sample (>= 1).
 
     Returns:
         U_d, shape (N, n).
     """
+    samples = U.shape[0]
+    first_step = np.arange(samples) * substeps
+
+    def held(step: np.ndarray, j: int) -> np.ndarray:
+        sample = np.floor_divide(step, substeps)
+        return np.where(step >= 0, U[np.clip(sample, 0, samples - 1), j], 0.0)
+
     out = np.zeros_like(U)
-    for j, steps in enumerate(np.asarray(delay_steps, dtype=int)):
-        shift = math.ceil(int(steps) / substeps)
-        if shift == 0:
-            out[:, j] = U[:, j]
-        elif shift < U.shape[0]:
-            out[shift:, j] = U[:-shift, j]
+    for j, delay in enumerate(np.asarray(delays, dtype=float)):
+        whole = math.floor(delay)
+        fraction = delay - whole
+        out[:, j] = held(first_step - whole, j)
+        if fraction > 0.0:
+            out[:, j] = (1.0 - fraction) * out[:, j] + fraction * held(first_step - whole - 1, j)
     return out
 
 
@@ -336,7 +345,7 @@ def _actuator_terms(
     U, tau = arrays["U"], arrays["tau"]
     names = ("dead_time", "saturation", "deadband", "lag", "hydraulic_damping", "friction")
     out = {name: np.zeros_like(U) for name in names}
-    U_d = delayed_command(U, actuators.delay_steps[columns], substeps)
+    U_d = delayed_command(U, actuators.delays[columns], substeps)
     out["dead_time"] = U - U_d
     rates = signs * arrays["q_dot"][:, columns]  # paper-direction joint rates [rad/s]
     for i, column in enumerate(columns):

@@ -20,15 +20,17 @@ State, explicit so that the simulator owns it:
   ``valve``, the lagged voltage [V] for ``lag``, unused 0 for ``ideal``) is
   part of the ODE state and integrated with the plant (:meth:`ActuatorBank.output`);
 * the dead time is a FIFO of past commands (:class:`DelayLine`), advanced once
-  per plant step Δt; joint j's dead time is realised as round(T_d/Δt) steps
-  (:attr:`ActuatorBank.delay_steps`), and the delayed command is held over the
-  step. With a time constant T_s = 0 the lag is bypassed (x follows its target).
+  per plant step Δt; joint j's dead time is d_j = T_d/Δt steps
+  (:attr:`ActuatorBank.delays`), exactly for any step: a fractional d interpolates
+  between the two neighbouring commands (:mod:`uvms_dyn.plant.kernels.delay`), and the
+  delayed command is held over the step. With a time constant T_s = 0 the lag is
+  bypassed (x follows its target).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import logging
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any, Protocol
 
@@ -38,12 +40,13 @@ from numpy.typing import ArrayLike
 from uvms_dyn import validate
 from uvms_dyn.errors import InputError
 from uvms_dyn.plant.kernels import actuator as kernels
-
-logger = logging.getLogger(__name__)
+from uvms_dyn.plant.kernels.delay import delay_push_into
 
 #: Actuator model names, in the order the messages list them.
 ACTUATOR_MODELS = ("valve", "lag", "ideal")
 _MODEL_CODES = {"ideal": 0.0, "lag": 1.0, "valve": 2.0}
+WHOLE_STEP_TOLERANCE = 1e-9
+"""A dead time within this many plant steps of a whole number is taken as that number."""
 #: Fields that must be > 0 (every other number must be >= 0).
 _POSITIVE = ("voltage_max", "no_load_speed", "pressure_gain", "torque_max", "velocity_scale")
 
@@ -140,39 +143,41 @@ class ActuatedArm(Protocol):
 
 
 class DelayLine:
-    """FIFO of past commands that realises each joint's dead time.
+    """FIFO of past commands that realises each joint's dead time, for any plant step.
 
     The explicit state is ``buffer`` (past commands [V], shape (depth, nv), a
     ring) and ``head`` (the row the next command goes to). :meth:`push` is
     called once per plant step with that step's command U_n and returns the
-    delayed commands U_{n − d_j}; commands before the first push are ``initial``.
+    delayed commands: U_{n − d_j} for a whole number of steps d_j, the mean of the
+    delayed command over the step otherwise, (1 − f) U_{n−m} + f U_{n−m−1} with
+    m = ⌊d_j⌋, f = d_j − m (:mod:`uvms_dyn.plant.kernels.delay`). Commands before
+    the first push are ``initial``.
 
     Args:
-        delay_steps: Dead time per joint in plant steps d_j >= 0, shape (nv,).
+        delays: Dead time per joint in plant steps d_j = T_d/Δt >= 0, shape (nv,).
         initial: Command assumed before t = 0 [V], shape (nv,).
     """
 
-    def __init__(self, delay_steps: np.ndarray, initial: np.ndarray):
-        self.delay_steps = np.asarray(delay_steps, dtype=np.int64)
-        depth = int(self.delay_steps.max(initial=0)) + 1
+    def __init__(self, delays: np.ndarray, initial: np.ndarray):
+        self.delays = np.array(delays, dtype=float)
+        depth = math.floor(float(self.delays.max(initial=0.0))) + 2
         self.buffer = np.tile(np.asarray(initial, dtype=float), (depth, 1))
         self.head = 0
 
     def push(self, command: np.ndarray) -> np.ndarray:
         """Store this step's command [V], shape (nv,); return the delayed commands, shape (nv,).
 
-        Not validated (once per plant step in the simulator's loop).
+        Not validated (once per plant step in a loop).
         """
-        delayed = kernels.delay_push(
-            self.buffer, self.head, self.delay_steps, np.asarray(command, dtype=float)
-        )
+        out = np.empty(self.delays.shape[0])
+        delay_push_into(self.buffer, self.head, self.delays, np.asarray(command, dtype=float), out)
         self.head = (self.head + 1) % self.buffer.shape[0]
-        return delayed
+        return out
 
     def copy(self) -> DelayLine:
         """An independent copy of the FIFO state."""
         other = DelayLine.__new__(DelayLine)
-        other.delay_steps = self.delay_steps
+        other.delays = self.delays
         other.buffer = self.buffer.copy()
         other.head = self.head
         return other
@@ -195,7 +200,8 @@ class ActuatorBank:
 
     Attributes:
         params: Resolved parameters per joint.
-        delay_steps: Dead time per joint in plant steps, shape (nv,) (0 for ``ideal``).
+        delays: Dead time per joint in plant steps T_d/Δt, float, shape (nv,) (0 for
+            ``ideal``; within :data:`WHOLE_STEP_TOLERANCE` of a whole number, that number).
         packed: Parameters packed for the compiled kernel, shape (nv, 11).
     """
 
@@ -239,21 +245,12 @@ class ActuatorBank:
             except InputError as exc:
                 raise InputError(f"joint {joint.name!r}: {exc}") from None
         self.params = tuple(params)
-        steps = []
-        for joint, p in zip(arm.joints, self.params, strict=True):
-            exact = p.dead_time / self.step
-            count = 0 if p.model == "ideal" else round(exact)
-            if p.model != "ideal" and abs(exact - count) > 1e-6:
-                logger.info(
-                    "joint %r: dead time %g s is not a multiple of the plant step %g s; "
-                    "realised as %d steps",
-                    joint.name,
-                    p.dead_time,
-                    self.step,
-                    count,
-                )
-            steps.append(count)
-        self.delay_steps = np.array(steps, dtype=np.int64)
+        delays = []
+        for p in self.params:
+            exact = 0.0 if p.model == "ideal" else p.dead_time / self.step
+            whole = round(exact)
+            delays.append(float(whole) if abs(exact - whole) <= WHOLE_STEP_TOLERANCE else exact)
+        self.delays = np.array(delays)
         self.packed = np.array([self._pack(p) for p in self.params])
 
     @staticmethod
@@ -287,7 +284,7 @@ class ActuatorBank:
         start = (
             np.zeros(self.nv) if initial is None else validate.vector("initial", initial, self.nv)
         )
-        return DelayLine(self.delay_steps, start)
+        return DelayLine(self.delays, start)
 
     def settled_state(self, command: np.ndarray) -> np.ndarray:
         """Continuous state at rest under a constant command U [V], shape (nv,) → (nv,).

@@ -9,82 +9,26 @@ the same ẏ as :meth:`ActuatedPlant.derivative`, which stays the validated refe
 (Pinocchio's ``crba`` and ``nonLinearEffects``), up to the order of floating-point
 additions.
 
-The dead time is realised exactly for any plant step by :class:`ExactDelayLine`: a
-fractional number of steps interpolates between the two neighbouring FIFO entries
-(:mod:`uvms_dyn.plant.kernels.delay`); a whole number gives the entries of
-:class:`~uvms_dyn.plant.actuator.DelayLine` bit for bit.
+The dead time is the plant's :class:`~uvms_dyn.plant.actuator.DelayLine` (exact for any
+plant step), pushed once per plant step inside the kernel.
 """
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
 
-from uvms_dyn import validate
 from uvms_dyn.errors import InputError
-from uvms_dyn.plant.actuator import ActuatorBank
+from uvms_dyn.plant.actuator import DelayLine
 from uvms_dyn.plant.dynamics import ActuatedPlant
 from uvms_dyn.plant.kernels import advance as advance_kernels
 from uvms_dyn.plant.kernels import plant as plant_kernels
-from uvms_dyn.plant.kernels.delay import delay_push_into
 from uvms_dyn.plant.rigid import rigid_tables
 
 METHODS = {"rk4": advance_kernels.RK4, "rosenbrock": advance_kernels.ROSENBROCK}
 """Integration methods by name: the classical RK4 and the ROS34PW2 Rosenbrock-W step with the
 actuator damping implicit (:mod:`uvms_dyn.plant.kernels.rosenbrock`)."""
-
-WHOLE_STEP_TOLERANCE = 1e-9
-"""A dead time within this many plant steps of a whole number is taken as that number."""
-
-
-def exact_delays(actuators: ActuatorBank) -> np.ndarray:
-    """Dead time per joint in plant steps T_d/Δt (0 for ``ideal``), float, shape (nv,).
-
-    Values within :data:`WHOLE_STEP_TOLERANCE` of a whole number are rounded to it, so
-    that a dead time that is a multiple of the step (up to the rounding of T_d/Δt)
-    reproduces :attr:`ActuatorBank.delay_steps` exactly.
-    """
-    delays = np.zeros(actuators.nv)
-    for j, p in enumerate(actuators.params):
-        if p.model == "ideal":
-            continue
-        steps = p.dead_time / actuators.step
-        whole = round(steps)
-        delays[j] = whole if abs(steps - whole) <= WHOLE_STEP_TOLERANCE else steps
-    return delays
-
-
-class ExactDelayLine:
-    """FIFO of past commands that realises each joint's dead time for any plant step.
-
-    The state is ``buffer`` (past commands [V], shape (depth, nv), a ring) and ``head``
-    (the row the next command goes to); :meth:`push` is called once per plant step.
-    Commands before the first push are ``initial``.
-
-    Args:
-        delay: Dead time per joint in plant steps d_j >= 0, float, shape (nv,)
-            (:func:`exact_delays`).
-        initial: Command assumed before t = 0 [V], shape (nv,).
-    """
-
-    def __init__(self, delay: np.ndarray, initial: np.ndarray):
-        self.delay = np.array(delay, dtype=float)
-        depth = math.floor(float(self.delay.max(initial=0.0))) + 2
-        self.buffer = np.tile(np.asarray(initial, dtype=float), (depth, 1))
-        self.head = 0
-
-    def push(self, command: np.ndarray) -> np.ndarray:
-        """Store this step's command [V], shape (nv,); return the delayed commands, shape (nv,).
-
-        Not validated (once per plant step).
-        """
-        out = np.empty(self.delay.shape[0])
-        delay_push_into(self.buffer, self.head, self.delay, np.asarray(command, dtype=float), out)
-        self.head = (self.head + 1) % self.buffer.shape[0]
-        return out
-
 
 class SampleResult(NamedTuple):
     """What :meth:`CompiledPlant.advance` reports about one controller sample.
@@ -121,7 +65,6 @@ class CompiledPlant:
             link_values, strips, actuators) in the order every kernel of
             :mod:`uvms_dyn.plant.kernels.plant` and :mod:`uvms_dyn.plant.kernels.advance`
             takes them.
-        delay: Dead time per joint in plant steps (:func:`exact_delays`).
     """
 
     def __init__(self, plant: ActuatedPlant, method: str = "rk4"):
@@ -145,13 +88,6 @@ class CompiledPlant:
             strips,
             actuators,
         )
-        self.delay = exact_delays(plant.actuators)
-
-    def delay_line(self, initial: np.ndarray | None = None) -> ExactDelayLine:
-        """A fresh dead-time FIFO holding the command ``initial`` [V] (default 0), shape (nv,)."""
-        if initial is None:
-            return ExactDelayLine(self.delay, np.zeros(self.nv))
-        return ExactDelayLine(self.delay, validate.vector("initial", initial, self.nv))
 
     def derivative(self, t: float, y: np.ndarray, command: np.ndarray) -> np.ndarray:
         """ẏ = [q̇, q̈, ẋ_act], shape (3 nv,), as :meth:`ActuatedPlant.derivative` (not validated).
@@ -180,7 +116,7 @@ class CompiledPlant:
         self,
         y: np.ndarray,
         command: np.ndarray,
-        delay_line: ExactDelayLine,
+        delay_line: DelayLine,
         currents: np.ndarray,
         substeps: int,
     ) -> SampleResult:
@@ -202,7 +138,7 @@ class CompiledPlant:
             command,
             delay_line.buffer,
             delay_line.head,
-            delay_line.delay,
+            delay_line.delays,
             currents,
             self._method_code,
             self.step,

@@ -1,4 +1,4 @@
-"""Hydraulic actuators (ideal gain, lag, valve) and the dead-time FIFO, per joint.
+"""Hydraulic actuators (ideal gain, lag, valve), per joint: torque, state rate, damping.
 
 Layouts and conventions: :mod:`uvms_dyn.plant.kernels`.
 """
@@ -111,16 +111,3 @@ def actuator_output(actuators, state, command, velocity):
     rate = np.empty(nv)
     actuator_into(actuators, state, command, velocity, torque, rate)
     return torque, rate
-
-
-@njit(cache=True)
-def delay_push(buffer, head, delay_steps, command):
-    """Write ``command`` into ring row ``head``; return row (head − d_j) mod depth per joint j."""
-    depth = buffer.shape[0]
-    nv = command.shape[0]
-    out = np.empty(nv)
-    for j in range(nv):
-        buffer[head, j] = command[j]
-    for j in range(nv):
-        out[j] = buffer[(head - delay_steps[j]) % depth, j]
-    return out

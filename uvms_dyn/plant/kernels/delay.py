@@ -7,8 +7,7 @@ rest; its mean over the step is
 
     U_delayed,n = (1 − f) U_{n−m} + f U_{n−m−1}.
 
-For a whole number of steps (f = 0) this is U_{n−d}, bit for bit the entry
-:func:`uvms_dyn.plant.kernels.actuator.delay_push` returns. The ring buffer
+For a whole number of steps (f = 0) this is U_{n−d} exactly. The ring buffer
 (shape (depth, nv), row ``head`` next) needs depth ≥ ⌊max d⌋ + 2 when some f > 0.
 
 Layouts and conventions: :mod:`uvms_dyn.plant.kernels`.
