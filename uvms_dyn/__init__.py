@@ -11,6 +11,8 @@ import importlib
 from typing import Any
 
 from uvms_dyn.errors import (
+    CampaignError,
+    CampaignInterrupted,
     ControllerError,
     InputError,
     ModelError,
@@ -31,6 +33,8 @@ _LAZY = {
 
 __all__ = [
     "ArmModel",
+    "CampaignError",
+    "CampaignInterrupted",
     "ControllerError",
     "InputError",
     "ModelError",

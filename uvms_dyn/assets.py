@@ -1,7 +1,7 @@
-"""Where the project's data files live: the shipped arm, scenarios, example-robot-data.
+"""Where the project's data files live: the shipped arm, scenarios, campaigns, example-robot-data.
 
 The project is installed from its checkout (``pip install -e .``); the data
-folders ``urdf/`` and ``scenarios/`` sit beside the ``uvms_dyn`` package.
+folders ``urdf/``, ``scenarios/`` and ``campaigns/`` sit beside the ``uvms_dyn`` package.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from uvms_dyn.errors import ModelError
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
 URDF_DIR = PROJECT_ROOT / "urdf"
 SCENARIO_DIR = PROJECT_ROOT / "scenarios"
+CAMPAIGN_DIR = PROJECT_ROOT / "campaigns"
 SHIPPED_ARM = URDF_DIR / "uvms_arm.urdf"
 
 #: URDFs of example-robot-data used to show that any arm can go underwater,

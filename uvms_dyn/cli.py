@@ -3,7 +3,8 @@
 ``uvms model [URDF] [--json]`` summarises an arm; ``uvms run SCENARIO -c NAME …`` runs
 controllers on a scenario and prints their metrics; ``uvms reproduce`` runs the paper's
 experiments and prints its tables beside ours; ``uvms bounds SCENARIO -c NAME`` holds the
-FAT estimate and its error bound against the true H. Every sub-command turns a
+FAT estimate and its error bound against the true H; ``uvms campaign FILE`` runs a Monte Carlo
+study or sweep on Dask with paired statistics. Every sub-command turns a
 :class:`~uvms_dyn.errors.UvmsError` into a one-line message on stderr and exit
 status 2; anything else is a bug and keeps its traceback.
 """
@@ -199,6 +200,29 @@ def _command_bounds(args: argparse.Namespace) -> int:
     return 0
 
 
+def _command_campaign(args: argparse.Namespace) -> int:
+    from uvms_dyn.campaign import run_campaign
+    from uvms_dyn.errors import CampaignInterrupted
+
+    out = args.out or f"campaign_{Path(args.file).stem}"
+    try:
+        result = run_campaign(
+            args.file, out, jobs=args.jobs, scheduler=args.scheduler, resume=args.resume,
+            keep_records=args.keep_records, arm=args.arm,
+        )  # fmt: skip
+    except CampaignInterrupted as exc:
+        print(f"uvms campaign: {exc}", file=sys.stderr)
+        return 130
+    tally = result.tally
+    print(
+        f"{tally.total} runs: {tally.ok} ok, {tally.diverged} diverged, {tally.failed} failed "
+        f"({tally.skipped} stored before)"
+    )
+    print(f"table: {result.table} (and .csv); statistics: {result.statistics}")
+    print(f"report: {result.report}")
+    return 1 if tally.failed else 0
+
+
 def _command_view(args: argparse.Namespace) -> int:
     from uvms_dyn.errors import SimulationInterrupted
     from uvms_dyn.viz.command import parse_speed, view_live, view_run
@@ -276,6 +300,24 @@ def build_parser() -> argparse.ArgumentParser:
     bounds.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="scenario override (repeatable)")
     bounds.set_defaults(handler=_command_bounds)
+
+    campaign = commands.add_parser(
+        "campaign", help="a Monte Carlo study or parameter sweep on Dask, with paired statistics"
+    )
+    campaign.add_argument("file", help="campaign file, or the name of a shipped one (demo)")
+    campaign.add_argument("--out", metavar="DIR", help="new folder for the rows, tables, "
+                          "statistics and report (default ./campaign_<file stem>)")
+    campaign.add_argument("--jobs", type=int, metavar="N",
+                          help="worker processes of the local cluster (default: one per core)")
+    campaign.add_argument("--scheduler", metavar="ADDRESS",
+                          help="run on an existing Dask cluster, e.g. tcp://10.0.0.5:8786")
+    campaign.add_argument("--resume", action="store_true",
+                          help="continue the campaign in --out: run only what is missing")
+    campaign.add_argument("--keep-records", action="store_true",
+                          help="also keep every run's record under DIR/records/")
+    campaign.add_argument("--arm", metavar="NAME|PATH",
+                          help="a shipped arm or a URDF replacing the scenarios' arm")
+    campaign.set_defaults(handler=_command_campaign)
 
     view = commands.add_parser(
         "view", help="watch the arm in the browser: replay a run directory, or run a scenario live"

@@ -13,7 +13,9 @@ joint, and the value that was received.
     │   ├── SimulationDiverged     the closed loop left the physically meaningful region
     │   └── SimulationInterrupted  the user pressed Ctrl-C
     ├── RunRecordError      a run directory or record is missing, incomplete or would be overwritten
-    └── ViewerError         the meshcat viewer could not start or show something
+    ├── ViewerError         the meshcat viewer could not start or show something
+    └── CampaignError       a campaign file, its output folder or its Dask cluster is unusable
+        └── CampaignInterrupted    the user pressed Ctrl-C; the finished runs are stored
 """
 
 from __future__ import annotations
@@ -70,6 +72,14 @@ class RunRecordError(UvmsError):
 
 class ViewerError(UvmsError):
     """The meshcat viewer could not be started or could not show what was asked."""
+
+
+class CampaignError(UvmsError):
+    """A campaign file, its output folder or its Dask cluster is invalid or unusable."""
+
+
+class CampaignInterrupted(CampaignError):
+    """The user interrupted a campaign (Ctrl-C); every finished run is stored for ``--resume``."""
 
 
 def did_you_mean(name: object, valid: Iterable[object]) -> str:

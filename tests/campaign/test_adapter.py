@@ -1,0 +1,62 @@
+"""The one door to the experiment wing: the oracle's nominal model, and a run as a row."""
+
+from __future__ import annotations
+
+from uvms_dyn.campaign.adapter import RunRequest, nominal_value, simulate_run
+from uvms_dyn.campaign.evaluation import RunTask, evaluate_run, metric_columns, metric_name
+from uvms_dyn.experiment import simulate as closed_loop
+from uvms_dyn.experiment.scenario import load_scenario
+
+BASE = ('controllers.names=["computed_torque", "asmc_pid_fat"]', "simulation.seed=5")
+DRAWN = (*BASE, "actuator.deadband=4.5", "water.current.velocity=[0.3, 0.1, 0.0]")
+
+
+def _voltages(oracle):
+    request = RunRequest("paper_step1", DRAWN, 1.0, "computed_torque", None, oracle)
+    return simulate_run(request).U
+
+
+def test_the_oracle_is_handed_the_nominal_or_the_drawn_plant():
+    builder = closed_loop.make_controller_for
+    nominal, drawn, itself = _voltages(BASE), _voltages(None), _voltages(DRAWN)
+    assert (drawn == itself).all()  # handing it the drawn plant as its model is the default
+    assert not (nominal == drawn).all()  # the nominal model knows another deadband and current
+    assert closed_loop.make_controller_for is builder  # the builder is restored
+
+
+def test_a_run_becomes_a_row():
+    ok = evaluate_run(RunTask(RunRequest("paper_step1", BASE, 1.0, "asmc_pid_fat", "sim")))
+    assert ok.row["status"] == "ok" and ok.artifact is None
+    assert {"overshoot_neck", "voltage_sd_wrist", "H_error_rms_elbow"} <= set(ok.row)
+    kept = evaluate_run(RunTask(RunRequest("paper_step1", BASE, 0.5, "pid"), keep_record=True))
+    assert kept.artifact.controller == "pid" and kept.artifact.samples == 51
+    diverged = evaluate_run(
+        RunTask(RunRequest("paper_step1", (*BASE, "simulation.saturation_time=0.05"), 1.0,
+                           "asmc_pid_fat", "sim"))
+    )  # fmt: skip
+    assert diverged.row["status"] == "diverged" and "saturated" in diverged.row["message"]
+    assert "overshoot_neck" not in diverged.row
+    failed = evaluate_run(
+        RunTask(RunRequest("paper_step1", (*BASE, "sensor.noise=-1"), 1.0, "pid"))
+    )
+    assert failed.row["status"] == "failed"
+    assert (
+        failed.row["message"].startswith("ScenarioError:")
+        and "sensor.noise" in failed.row["message"]
+    )
+
+
+def test_metric_names_and_columns():
+    keys = ("mate_deg", "lag_time_s", "sddcv_rate_V_per_s", "H_error_rms")
+    assert [metric_name(k) for k in keys] == ["mate", "lag_time", "sddcv_rate", "H_error_rms"]
+    metrics = {"joints": ["neck", "wrist"], "kind": "sine", "mate_deg": [1.0, None],
+               "window_s": [0.0, 1.0, 2.0]}  # fmt: skip
+    assert metric_columns(metrics) == {"mate_neck": 1.0, "mate_wrist": None}
+
+
+def test_nominal_values_come_from_the_scenario_or_the_arm():
+    scenario = load_scenario("paper_sine")
+    assert nominal_value(scenario, "sensor.noise") == 0.0
+    assert nominal_value(scenario, "actuator.deadband") == 3.0  # every joint's URDF value
+    assert nominal_value(scenario, "reference.period") == scenario.reference.period
+    assert nominal_value(scenario, "no.such.key") is None
