@@ -213,6 +213,9 @@ def _command_campaign(args: argparse.Namespace) -> int:
     except CampaignInterrupted as exc:
         print(f"uvms campaign: {exc}", file=sys.stderr)
         return 130
+    except KeyboardInterrupt:  # before the runs started or while the report was written
+        print(f"uvms campaign: interrupted; continue with --resume --out {out}", file=sys.stderr)
+        return 130
     tally = result.tally
     print(
         f"{tally.total} runs: {tally.ok} ok, {tally.diverged} diverged, {tally.failed} failed "

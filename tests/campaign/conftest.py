@@ -8,7 +8,6 @@ import os
 import signal
 import subprocess
 import sys
-import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -18,12 +17,10 @@ import pytest
 from distributed import Client
 
 from tests.support.sockets import listening_addresses, process_tree
-from uvms_dyn.campaign import run_campaign
 from uvms_dyn.campaign.engine import WALL_TIME
 from uvms_dyn.campaign.store import read_table
 
 ROOT = Path(__file__).resolve().parents[2]
-RESAMPLES = 999
 TINY = """
 name = "tiny"
 scenario = "paper_step1"
@@ -71,33 +68,39 @@ def tiny_file(tmp_path_factory) -> Path:
     return path
 
 
+def campaign_command(file: Path, out: Path, *extra: str) -> list[str]:
+    """The ``uvms campaign`` command line, run by this interpreter."""
+    entry = "import sys; from uvms_dyn.cli import main; sys.exit(main(sys.argv[1:]))"
+    return [sys.executable, "-c", entry, "campaign", str(file), "--out", str(out), *extra]
+
+
 class Reference(NamedTuple):
     directory: Path
     rows: list[dict[str, Any]]
     listening: set[tuple[str, int]]
-    result: Any
+    stdout: str
 
 
 @pytest.fixture(scope="session")
 def reference(tiny_file, tmp_path_factory) -> Reference:
-    """TINY on a LocalCluster of two workers, with the listening sockets seen meanwhile."""
+    """``uvms campaign`` of TINY on a LocalCluster of two workers (in a process of its own, as a
+    user runs it), with the listening sockets of its process tree seen meanwhile."""
     out = tmp_path_factory.mktemp("reference") / "tiny"
     seen: set[tuple[str, int]] = set()
-    done = threading.Event()
-
-    def watch() -> None:
-        while not done.is_set():
-            seen.update(listening_addresses(process_tree(os.getpid())))
-            time.sleep(0.1)
-
-    watcher = threading.Thread(target=watch)
-    watcher.start()
+    process = subprocess.Popen(
+        campaign_command(tiny_file, out, "--jobs", "2"),
+        env=worker_environment(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        start_new_session=True,
+    )  # fmt: skip
     try:
-        result = run_campaign(tiny_file, out, jobs=2, progress=False, resamples=RESAMPLES)
+        while process.poll() is None:
+            seen.update(listening_addresses(process_tree(process.pid)))
+            time.sleep(0.1)
+        stdout, stderr = process.communicate(timeout=60)
     finally:
-        done.set()
-        watcher.join()
-    return Reference(out, read_table(out / "results.parquet"), seen, result)
+        stop(process)
+    assert process.returncode == 0, stderr
+    return Reference(out, read_table(out / "results.parquet"), seen, stdout)
 
 
 class ExternalCluster(NamedTuple):
@@ -116,11 +119,12 @@ def _scheduler_address(file: Path, timeout: float = 60.0) -> str:
     raise AssertionError(f"the scheduler wrote no address to {file} in {timeout:g} s")
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def external_cluster(tmp_path_factory) -> Iterator[ExternalCluster]:
     """``dask scheduler`` and two ``dask worker`` processes on 127.0.0.1, as a user starts them.
 
-    The scheduler allows one worker death per task (a second one is KilledWorker).
+    The scheduler allows one worker death per task (a second one is KilledWorker). Package
+    scope: the processes stop after the last campaign test.
     """
     folder = tmp_path_factory.mktemp("dask")
     scheduler_file = folder / "scheduler.json"

@@ -8,7 +8,6 @@ import os
 import signal
 import socket
 import subprocess
-import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -19,8 +18,8 @@ import pyarrow.csv
 import pytest
 
 from tests.campaign.conftest import (
-    RESAMPLES,
     RUNS,
+    campaign_command,
     stop,
     without_wall_time,
     worker_environment,
@@ -29,6 +28,7 @@ from tests.support.sockets import listening_addresses, process_tree
 from uvms_dyn.campaign import run_campaign
 from uvms_dyn.campaign.store import read_table
 from uvms_dyn.errors import CampaignError
+from uvms_dyn.experiment.record import load_run
 
 CONTROLLERS = ("asmc_pid_fat@sim", "pid")
 DRAWN = (
@@ -42,7 +42,7 @@ def test_local_cluster_campaign_end_to_end(reference):
     assert [(r["sample"], r["controller"]) for r in rows] == [
         (sample, controller) for sample in range(4) for controller in CONTROLLERS
     ]
-    assert reference.result.tally == (RUNS, 0, 0, 0)
+    assert f"{RUNS} runs: {RUNS} ok, 0 diverged, 0 failed (0 stored before)" in reference.stdout
     assert {r["status"] for r in rows} == {"ok"} and {r["message"] for r in rows} == {""}
     for sample in range(4):  # common random numbers: one draw per sample for both controllers
         first, second = (r for r in rows if r["sample"] == sample)
@@ -82,9 +82,7 @@ def test_the_local_cluster_listens_on_127_0_0_1_only(reference):
 
 def test_an_external_cluster_gives_the_same_table(reference, tiny_file, external_cluster, tmp_path):
     out = tmp_path / "tiny"
-    run_campaign(
-        tiny_file, out, scheduler=external_cluster.address, progress=False, resamples=RESAMPLES
-    )
+    run_campaign(tiny_file, out, scheduler=external_cluster.address, progress=False)
     assert without_wall_time(read_table(out / "results.parquet")) == without_wall_time(
         reference.rows
     )
@@ -95,9 +93,8 @@ def test_an_external_cluster_gives_the_same_table(reference, tiny_file, external
     assert len(listening) >= 3 and {host for host, _ in listening} == {"127.0.0.1"}
 
     again = run_campaign(
-        tiny_file, out, scheduler=external_cluster.address, resume=True, progress=False,
-        resamples=RESAMPLES,
-    )  # fmt: skip
+        tiny_file, out, scheduler=external_cluster.address, resume=True, progress=False
+    )
     assert again.tally == (RUNS, 0, 0, RUNS)  # every run was stored: none ran again
     assert without_wall_time(read_table(out / "results.parquet")) == without_wall_time(
         reference.rows
@@ -110,9 +107,8 @@ def test_a_killed_worker_costs_only_its_run(reference, tiny_file, external_clust
     out = tmp_path / "tiny"
     with ThreadPoolExecutor(1) as pool:
         running = pool.submit(
-            run_campaign, tiny_file, out, scheduler=external_cluster.address, progress=False,
-            resamples=RESAMPLES,
-        )  # fmt: skip
+            run_campaign, tiny_file, out, scheduler=external_cluster.address, progress=False
+        )
         victim = None
         deadline = time.monotonic() + 120
         while victim is None and not running.done():
@@ -131,11 +127,6 @@ def test_a_killed_worker_costs_only_its_run(reference, tiny_file, external_clust
     assert without_wall_time(read_table(out / "results.parquet")) == without_wall_time(
         reference.rows
     )
-
-
-def _command(file: Path, out: Path, *extra: str) -> list[str]:
-    entry = "import sys; from uvms_dyn.cli import main; sys.exit(main(sys.argv[1:]))"
-    return [sys.executable, "-c", entry, "campaign", str(file), "--out", str(out), *extra]
 
 
 def _start(command: list[str]) -> subprocess.Popen:
@@ -173,7 +164,7 @@ def test_ctrl_c_then_a_killed_command_then_resume(reference, tiny_file, external
     """Ctrl-C of the command on its local cluster, then SIGKILL of the command while it runs on
     the external cluster, then --resume there: every run exactly once, the reference table."""
     out = tmp_path / "tiny"
-    first = _start(_command(tiny_file, out, "--jobs", "1"))
+    first = _start(campaign_command(tiny_file, out, "--jobs", "1"))
     try:
         _wait_for_rows(out, 1, first)
         os.killpg(first.pid, signal.SIGINT)  # a terminal's Ctrl-C reaches the whole group
@@ -192,7 +183,7 @@ def test_ctrl_c_then_a_killed_command_then_resume(reference, tiny_file, external
     assert not list((out / "rows").glob(".*"))
 
     on_cluster = ("--resume", "--scheduler", external_cluster.address)
-    second = _start(_command(tiny_file, out, *on_cluster))
+    second = _start(campaign_command(tiny_file, out, *on_cluster))
     try:
         _wait_for_rows(out, len(interrupted) + 1, second)
         os.killpg(second.pid, signal.SIGKILL)
@@ -202,8 +193,8 @@ def test_ctrl_c_then_a_killed_command_then_resume(reference, tiny_file, external
     assert len(_stored(out)) < RUNS, "the command was killed after the campaign"
 
     third = subprocess.run(
-        _command(tiny_file, out, *on_cluster), env=worker_environment(), capture_output=True,
-        text=True, timeout=600,
+        campaign_command(tiny_file, out, *on_cluster), env=worker_environment(),
+        capture_output=True, text=True, timeout=600,
     )  # fmt: skip
     assert third.returncode == 0, third.stderr
     assert f"{RUNS} runs: {RUNS} ok, 0 diverged, 0 failed" in third.stdout
@@ -260,10 +251,13 @@ def test_a_grid_sweep_end_to_end(external_cluster, tmp_path):
     path.write_text(SWEEP)
     out = tmp_path / "omega"
     result = run_campaign(
-        path, out, scheduler=external_cluster.address, progress=False, resamples=RESAMPLES
+        path, out, scheduler=external_cluster.address, keep_records=True, progress=False
     )
     assert result.tally == (6, 0, 0, 0)  # per sample: asmc_pid_fat at 2 points, pid once
     rows = read_table(out / "results.parquet")
+    records = sorted((out / "records").iterdir())
+    assert [r.name for r in records] == sorted(p.stem for p in (out / "rows").glob("*.json"))
+    assert load_run(records[0]).samples == 101  # 1 s at 10 ms
     key = "controllers.options.asmc_pid_fat.omega"
     assert [(r["controller"], r["sweep_point"], r[key]) for r in rows[:3]] == [
         ("asmc_pid_fat@sim", 0, 0.1), ("asmc_pid_fat@sim", 1, 0.5), ("pid", None, None),

@@ -126,3 +126,23 @@ def test_pairs_of_a_grid_sweep(sweep_file):
     ]
     sweep = [(p.a.point, p.b.point) for p in compared if p.kind == "sweep"]
     assert sweep == [(0, 1), (0, 2), (1, 2)]
+
+
+def test_a_campaign_over_two_scenarios(tmp_path):
+    path = tmp_path / "two.toml"
+    path.write_text(
+        'scenarios = ["paper_step1", "paper_sine"]\nduration = 1.0\ncontrollers = ["pid"]\n'
+        'samples = 3\n[perturb]\n"simulation.saturation_time" = { relative = 0.5 }\n'
+    )
+    campaign = load_campaign(path)
+    planned = tasks(campaign)
+    assert [(t.identity["scenario"], t.identity["sample"]) for t in planned] == [
+        (scenario, sample) for scenario in ("paper_step1", "paper_sine") for sample in range(3)
+    ]
+    assert len({t.key for t in planned}) == 6
+    # sample i is the same draw in both scenarios (here both nominal values are 20 s)
+    step, sine = planned[:3], planned[3:]
+    assert [t.identity["simulation.saturation_time"] for t in step] == [
+        t.identity["simulation.saturation_time"] for t in sine
+    ]
+    assert all(10.0 <= t.identity["simulation.saturation_time"] <= 30.0 for t in planned)
