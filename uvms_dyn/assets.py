@@ -27,6 +27,8 @@ DATA_DIR = PACKAGE_DIR / "data"
 URDF_DIR = (DATA_DIR / "urdf").resolve()
 #: Shipped scenarios (the checkout's ``scenarios/``).
 SCENARIO_DIR = (DATA_DIR / "scenarios").resolve()
+#: Shipped campaigns (the checkout's ``campaigns/``).
+CAMPAIGN_DIR = (DATA_DIR / "campaigns").resolve()
 SHIPPED_ARM = URDF_DIR / "uvms_arm.urdf"
 
 #: URDFs of example-robot-data used to show that any arm can go underwater,

@@ -355,7 +355,8 @@ def test_a_state_that_becomes_non_finite_stops_the_sample_at_that_step():
             python_steps = n
             break
     assert python_steps is not None and python_steps > 1
-    result = compiled.advance(y, command, plant.actuators.delay_line(), np.zeros((1000, 4, 3)), 1000)
+    fifo = plant.actuators.delay_line()
+    result = compiled.advance(y, command, fifo, np.zeros((1000, 4, 3)), 1000)
     assert (result.status, result.steps) == (STATUS_NON_FINITE, python_steps)
     assert not np.all(np.isfinite(y))
     assert math.isfinite(result.rate[0])

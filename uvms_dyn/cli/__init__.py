@@ -5,7 +5,8 @@ NAME …`` runs controllers on a scenario and prints their metrics (:mod:`.run`)
 ``uvms reproduce`` runs the paper's experiments and prints its tables beside ours
 (:mod:`.reproduce`); ``uvms bounds SCENARIO -c NAME`` holds the FAT estimate and its
 error bound against the true H (:mod:`.bounds`); ``uvms view`` replays a run or runs a
-scenario live in the browser (:mod:`.view`). Each module adds its sub-parser
+scenario live in the browser (:mod:`.view`); ``uvms campaign FILE`` runs a Monte Carlo
+study or sweep on Dask with paired statistics (:mod:`.campaign`). Each module adds its sub-parser
 (``add_parser``) and runs it (``execute``); options shared by several are in
 :mod:`.common`. Every sub-command turns a
 :class:`~uvms_dyn.errors.UvmsError` into a one-line message on stderr and exit status 2;
@@ -18,10 +19,10 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from uvms_dyn.cli import bounds, model, reproduce, run, view
+from uvms_dyn.cli import bounds, campaign, model, reproduce, run, view
 from uvms_dyn.errors import UvmsError
 
-COMMANDS = (model, run, reproduce, bounds, view)
+COMMANDS = (model, run, reproduce, bounds, campaign, view)
 """The sub-command modules, in the order ``uvms --help`` lists them."""
 
 

@@ -92,6 +92,7 @@ def simulate(
     progress: bool | None = None,
     command: list[str] | None = None,
     plant: ActuatedPlant | None = None,
+    oracle_plant: ActuatedPlant | None = None,
 ) -> RunRecord:
     """Run one controller on one scenario.
 
@@ -106,6 +107,9 @@ def simulate(
         command: Command line for the provenance (default ``sys.argv``).
         plant: The plant to run on, for a plant the scenario cannot describe (default:
             :func:`~uvms_dyn.experiment.build.build_plant` of the scenario).
+        oracle_plant: The plant a model-based controller (the ``computed_torque`` oracle)
+            is handed as its model, e.g. the nominal plant of a perturbed one (default:
+            the plant it runs on).
 
     Returns:
         The run record, with its metrics.
@@ -120,7 +124,9 @@ def simulate(
     arm = scenario.arm.model
     simulation = scenario.simulation
     plant = build_plant(scenario) if plant is None else plant
-    ctrl = make_controller_for(scenario, controller, plant, preset)
+    ctrl = make_controller_for(
+        scenario, controller, plant if oracle_plant is None else oracle_plant, preset
+    )
     sensor = Sensor.from_scenario(scenario)
     nv, n = arm.nv, scenario.n
     h, period = simulation.plant_step, simulation.control_period
