@@ -42,7 +42,7 @@ def test_run_html_writes_a_standalone_page_into_the_run(tmp_path, capsys):
     assert "give --out DIR" in capsys.readouterr().err
     assert main([*arguments, "--out", str(out)]) == 0
     page = (out / "pid" / "playback.html").read_text()
-    # The page embeds the viewer and the animation (tests/test_viz.py renders such pages).
+    # The page embeds the viewer and the animation (tests/viz/test_viz.py renders such pages).
     assert page.lstrip().lower().startswith("<!doctype html") and len(page) > 100_000
     assert f"playback page {out / 'pid' / 'playback.html'}" in capsys.readouterr().out
 

@@ -76,7 +76,7 @@ def test_every_shipped_urdf_loads(urdf):
 
 
 def test_added_mass_matches_strip_formulas(arm):
-    """Upper arm, r = 0.05 m, L = 0.9 m: the formula sheet lists 7.07 kg, 0.477 kg m², 0.115 kg."""
+    """Upper arm, r = 0.05 m, L = 0.9 m: docs/model.md lists 7.07 kg, 0.477 kg m², 0.115 kg."""
     upper = next(link for link in arm.links if link.link == "upper_arm")
     np.testing.assert_allclose(
         upper.added_mass.diagonal(), [0.115, 7.07, 7.07, 0, 0.477, 0.477], atol=5e-3

@@ -8,32 +8,40 @@ One run of a :class:`~uvms_dyn.experiment.scenario.Scenario` with one controller
         held joints: U = gain·(η_hold − η) [V], clipped to ±U_max (a proportional voltage hold)
         for each of the T_s/Δt plant steps:                   zero-order hold of U_k
             u_delayed = dead-time FIFO.push(sign·U)           advanced once per plant step
-            y = RK4 step of ẏ(t, y, u_delayed),  y = [q, q̇, x_act]
+            y = one step (RK4 or ROS34PW2) of ẏ(t, y, u_delayed),  y = [q, q̇, x_act]
 
-The actuator's continuous state x_act (spool position or lagged voltage) is part
-of the integrated state; its dead time is a FIFO of past commands (see
-:mod:`uvms_dyn.plant.actuator`). The command sent to joint j is sign_j·U_j, so that a
-positive paper voltage drives the paper angle η_j = sign_j·q_j + offset_j up.
+Everything but the controller runs compiled (:mod:`uvms_dyn.experiment.kernel`, on the
+plant of :class:`~uvms_dyn.plant.compiled.CompiledPlant`). A controller with a compiled
+law (``ctrl.compiled_law``: the built-in ``pid``, ``smc``, ``asmc_pid_fat``,
+``fat_zirkohi``) runs inside the kernel too, in chunks of samples of about
+:data:`CHUNK_SECONDS` of wall time each (control comes back between chunks for Ctrl-C,
+the progress bar and a live view); any other controller (``computed_torque``, a user's)
+is called from Python once per sample between the kernel's two phases. Both paths run
+the same compiled phases, so they give the same record.
+
+The actuator's continuous state x_act (spool position or lagged voltage) is part of the
+integrated state; its dead time is a FIFO of past commands
+(:class:`~uvms_dyn.plant.actuator.DelayLine`). The command sent to joint j is sign_j·U_j,
+so that a positive paper voltage drives the paper angle η_j = sign_j·q_j + offset_j up.
 
 Logged at every controller sample (see :mod:`uvms_dyn.experiment.record`): the true
-state, the exact plant acceleration η̈ (ẏ at the sample under the command held
-over the following step, not a difference quotient), the command and the
-actuator torque, H_true = U − η̈ (eq. 4) and the controller's Ĥ, ρ̂, s.
+state, the exact plant acceleration η̈ (ẏ at the sample under the command held over the
+following step, not a difference quotient), the command and the actuator torque,
+H_true = U − η̈ (eq. 4) and the controller's Ĥ, ρ̂, s.
 
-A run stops with :class:`~uvms_dyn.errors.SimulationDiverged` when the state
-becomes non-finite, a joint leaves its limits by more than
-``simulation.divergence_margin`` degrees, or a controlled joint's command stays
-saturated for longer than ``simulation.saturation_time`` seconds; the exception
-carries the partial record (marked diverged). Ctrl-C stops it with
-:class:`~uvms_dyn.errors.SimulationInterrupted`, also carrying the partial record.
-The plant, the sensor and the controller come from :mod:`uvms_dyn.experiment.build`
-and :mod:`uvms_dyn.experiment.sensor`; a progress bar (``tqdm``) shows on a terminal.
+A run stops with :class:`~uvms_dyn.errors.SimulationDiverged` when the state becomes
+non-finite, a joint leaves its limits by more than ``simulation.divergence_margin``
+degrees, or a controlled joint's command stays saturated for longer than
+``simulation.saturation_time`` seconds; the exception carries the partial record
+(marked diverged). Ctrl-C stops it with :class:`~uvms_dyn.errors.SimulationInterrupted`,
+also carrying the partial record. A progress bar (``tqdm``) shows on a terminal.
 """
 
 from __future__ import annotations
 
 import math
 import sys
+import time
 from collections.abc import Callable
 from typing import Any
 
@@ -41,46 +49,195 @@ import numpy as np
 from tqdm import tqdm
 from uvms_control import Reference
 
-from uvms_dyn.errors import SimulationDiverged, SimulationInterrupted
+from uvms_dyn.errors import ControllerError, SimulationDiverged, SimulationInterrupted
+from uvms_dyn.experiment import kernel
 from uvms_dyn.experiment.build import build_plant, make_controller_for, preset_name
 from uvms_dyn.experiment.provenance import provenance
 from uvms_dyn.experiment.record import RunRecord
+from uvms_dyn.experiment.reference import StepReference
 from uvms_dyn.experiment.scenario import Scenario
 from uvms_dyn.experiment.sensor import Sensor
 from uvms_dyn.metrics import run_metrics
+from uvms_dyn.plant.compiled import CompiledPlant
 from uvms_dyn.plant.dynamics import ActuatedPlant
-from uvms_dyn.plant.integrate import rk4_step
 
 Observer = Callable[[float, np.ndarray, np.ndarray], None]
 """``observer(t [s], q (nv,) [rad], q_des (nv,) [rad])``, called at every controller sample."""
 
 PROGRESS_MIN_DURATION = 5.0
 """Runs shorter than this (simulated seconds) show no progress bar unless asked."""
+CHUNK_SECONDS = 0.05
+"""Wall time [s] a chunk of compiled samples aims at (control returns between chunks)."""
+FIRST_CHUNK = 50
+"""Samples of the first chunk, before its wall time is known."""
+OBSERVED_CHUNK_SECONDS = 0.1
+"""Simulated time [s] per chunk while an observer (a live view) watches."""
 
 
-# --------------------------------------------------------------------------- the loop
+class _Run:
+    """One run being simulated: its constants, state, log and the controller (internal)."""
 
-
-class _Log:
-    """Preallocated arrays of one run, filled sample by sample."""
-
-    def __init__(self, samples: int, nv: int, n: int):
+    def __init__(self, scenario: Scenario, plant: ActuatedPlant, ctrl: Any):
+        arm = scenario.arm.model
+        simulation = scenario.simulation
+        self.scenario = scenario
+        self.ctrl = ctrl
+        self.compiled = CompiledPlant(plant, simulation.integrator)
+        self.samples = round(simulation.duration / simulation.control_period) + 1
+        self.sensor = Sensor.from_scenario(scenario)
+        nv, n = arm.nv, scenario.n
+        columns = np.array([arm.joint_index(name) for name in scenario.arm.controlled])
+        held = np.array([arm.joint_index(name) for name in scenario.hold.angles], dtype=np.int64)
+        hold_angles = np.array([scenario.hold.angles[arm.joint_names[j]] for j in held])
+        angle_map = arm.angle_map()
+        reference = scenario.reference
+        if isinstance(reference, StepReference):
+            code, first, second, when = (
+                kernel.STEP, reference.initial, reference.target, reference.step_time
+            )
+        else:
+            code, first, second, when = (
+                kernel.SINE, reference.amplitude, reference.offset, reference.period
+            )
+        self.constants = kernel.LoopConstants(
+            period=float(simulation.control_period),
+            substeps=int(simulation.substeps),
+            method=self.compiled.method_code,
+            h=float(simulation.plant_step),
+            signs=np.ascontiguousarray(angle_map.sign, dtype=float),
+            offsets=np.ascontiguousarray(angle_map.offset, dtype=float),
+            columns=columns.astype(np.int64),
+            held=held,
+            hold_angles=hold_angles.astype(float),
+            hold_gain=float(scenario.hold.gain),
+            plant_u_max=np.array([p.voltage_max for p in plant.actuators.params]),
+            control_u_max=np.asarray(ctrl.u_max, dtype=float).copy(),
+            lower=np.array([joint.lower for joint in arm.joints]),
+            upper=np.array([joint.upper for joint in arm.joints]),
+            margin=math.radians(simulation.divergence_margin),
+            saturation_time=float(simulation.saturation_time),
+            noise=float(self.sensor.noise),
+            rate_noise=float(self.sensor.rate_noise),
+            quantisation=float(self.sensor.quantisation),
+            reference=code,
+            reference_first=np.array(first, dtype=float),
+            reference_second=np.array(second, dtype=float),
+            reference_time=float(when),
+        )
+        eta0 = np.empty(nv)
+        eta0[columns] = reference.initial
+        eta0[held] = hold_angles
+        y = plant.state(arm.to_joint(eta0), np.zeros(nv))
+        fifo = plant.actuators.delay_line()
+        self.state = kernel.LoopState(
+            y=y,
+            buffer=fifo.buffer,
+            head=np.zeros(1, dtype=np.int64),
+            delays=fifo.delays,
+            saturation=np.zeros(n),
+            saturated_since=np.full(n, np.nan),
+        )
+        self.measurement = kernel.Measurement(
+            eta=np.empty(nv),
+            eta_dot=np.empty(nv),
+            measured=np.empty(n),
+            measured_dot=np.empty(n),
+            reference=np.empty((3, n)),
+            error=np.empty((2, n)),
+        )
+        samples = self.samples
+        self.log = kernel.RunLog(
+            np.empty(samples),
+            *(np.empty((samples, nv)) for _ in range(4)),
+            *(np.full((samples, n), np.nan) for _ in range(11)),
+        )
         self.count = 0
-        self.t = np.empty(samples)
-        for name in ("q", "q_dot", "q_ddot", "q_des"):
-            setattr(self, name, np.empty((samples, nv)))
-        for name in (
-            "eta", "eta_dot", "eta_ddot", "eta_des", "eta_des_dot", "eta_des_ddot",
-            "U", "tau", "H_hat", "rho_hat", "s",
-        ):  # fmt: skip
-            setattr(self, name, np.full((samples, n), np.nan))
+        self.nan = np.full(n, np.nan)
+
+    def currents(self, k0: int, k1: int) -> np.ndarray:
+        """World current at the stage times of samples k0 … k1 − 1, ((k1 − k0)·rows, 4, 3)."""
+        c = self.constants
+        rows = max(c.substeps, 1)
+        table = self.compiled.current_table(k0 * c.period, (k1 - k0) * rows)
+        return np.ascontiguousarray(table)
+
+    def run_compiled(self, k0: int, k1: int) -> tuple[int, int, int]:
+        """Samples k0 … k1 − 1 with the controller's compiled law; (status, k, joint)."""
+        status, k, joint = kernel.run_samples(
+            self.compiled.tables, self.constants, self.state, self.measurement, self.log,
+            tuple(self.ctrl.compiled_law), k0, k1, self.samples - 1,
+            self.sensor.normals(k1 - k0), self.currents(k0, k1),
+        )  # fmt: skip
+        self.count = k + 1 if status == kernel.SATURATED else k
+        if self.count:
+            self._synchronise(self.count - 1)
+        return status, k, joint
+
+    def run_python(self, k: int) -> tuple[int, int, int]:
+        """Sample k with the controller called from Python; (status, k, joint)."""
+        c, m = self.constants, self.measurement
+        t = k * c.period
+        status, joint = kernel.measure(c, self.state, self.sensor.normals(1)[0], t, m)
+        if status != kernel.OK:
+            return status, k, joint
+        ref = Reference(m.reference[0].copy(), m.reference[1].copy(), m.reference[2].copy())
+        u = self.ctrl(t, m.measured.copy(), m.measured_dot.copy(), ref)
+        diagnostics = self.ctrl.diagnostics
+        if diagnostics is None:
+            saturation = np.where(np.abs(u) >= c.control_u_max * (1.0 - 1e-12), np.sign(u), 0.0)
+            estimates = (self.nan, self.nan, self.nan)
+        else:
+            saturation = np.asarray(diagnostics.saturation, dtype=float)
+            estimates = tuple(
+                self.nan if value is None else np.asarray(value, dtype=float)
+                for value in (diagnostics.s, diagnostics.H_hat, diagnostics.rho_hat)
+            )
+        status, joint = kernel.apply(
+            self.compiled.tables, c, self.state, m, self.log, k, t, np.asarray(u, dtype=float),
+            saturation, *estimates, self.currents(k, k + 1), k == self.samples - 1,
+        )  # fmt: skip
+        self.count = k + 1
+        return status, (k if status != kernel.OK else k + 1), joint
+
+    def _synchronise(self, k: int) -> None:
+        """Tell a compiled-law controller it has run up to sample k (its Python state)."""
+        log, c = self.log, self.constants
+        self.ctrl.synchronise(
+            k * c.period, self.state.saturation.copy(), log.U[k].copy(),
+            log.s[k].copy(), log.H_hat[k].copy(), log.rho_hat[k].copy(),
+        )  # fmt: skip
+
+    def failure(self, status: int, k: int, joint: int) -> str:
+        """The divergence message of a stop (status, sample, joint)."""
+        arm = self.scenario.arm.model
+        names = arm.joint_names
+        t = k * self.constants.period
+        nv = arm.nv
+        y = self.state.y
+        state = (
+            f"q = {np.array2string(y[:nv], precision=4)} rad, "
+            f"q_dot = {np.array2string(y[nv : 2 * nv], precision=4)} rad/s"
+        )
+        if status == kernel.NON_FINITE:
+            return f"diverged at t = {t:.4f} s: non-finite state at joint {names[joint]!r}; {state}"
+        if status == kernel.BEYOND_LIMITS:
+            c = self.constants
+            return (
+                f"diverged at t = {t:.4f} s: joint {names[joint]!r} at q = {y[joint]:.4f} rad is "
+                f"more than {math.degrees(c.margin):g} deg beyond its limits "
+                f"[{c.lower[joint]:.4f}, {c.upper[joint]:.4f}] rad; {state}"
+            )
+        column = self.constants.columns[joint]
+        return (
+            f"diverged at t = {t:.4f} s: joint {names[column]!r} saturated at "
+            f"U = {self.log.U[k, joint]:+.3f} V since t = "
+            f"{self.state.saturated_since[joint]:.4f} s "
+            f"(limit {self.constants.saturation_time:g} s)"
+        )
 
     def arrays(self) -> dict[str, np.ndarray]:
-        names = (
-            "t", "q", "q_dot", "q_ddot", "q_des", "eta", "eta_dot", "eta_ddot", "eta_des",
-            "eta_des_dot", "eta_des_ddot", "U", "tau", "H_hat", "rho_hat", "s",
-        )  # fmt: skip
-        return {name: getattr(self, name)[: self.count].copy() for name in names}
+        """The logged rows so far, as the record's arrays (copies)."""
+        return {name: value[: self.count].copy() for name, value in self.log._asdict().items()}
 
 
 def simulate(
@@ -93,6 +250,7 @@ def simulate(
     command: list[str] | None = None,
     plant: ActuatedPlant | None = None,
     oracle_plant: ActuatedPlant | None = None,
+    compiled: bool = True,
 ) -> RunRecord:
     """Run one controller on one scenario.
 
@@ -110,6 +268,9 @@ def simulate(
         oracle_plant: The plant a model-based controller (the ``computed_torque`` oracle)
             is handed as its model, e.g. the nominal plant of a perturbed one (default:
             the plant it runs on).
+        compiled: Run a compiled law inside the kernel when the controller has one;
+            False calls every controller from Python once per sample (the reference path
+            of the tests; the same record).
 
     Returns:
         The run record, with its metrics.
@@ -118,39 +279,16 @@ def simulate(
         SimulationInterrupted: Ctrl-C; ``.record`` holds the partial record.
         SimulationDiverged: the run left the meaningful region; ``.record`` holds the
             partial record (``diverged`` true).
-        ControllerError: unknown controller, preset or parameter.
+        ControllerError: unknown controller, preset or parameter; or the control law gave
+            a non-finite voltage.
         ScenarioError: the plant rejects the scenario's actuator or current parameters.
     """
-    arm = scenario.arm.model
-    simulation = scenario.simulation
     plant = build_plant(scenario) if plant is None else plant
     ctrl = make_controller_for(
         scenario, controller, plant if oracle_plant is None else oracle_plant, preset
     )
-    sensor = Sensor.from_scenario(scenario)
-    nv, n = arm.nv, scenario.n
-    h, period = simulation.plant_step, simulation.control_period
-    substeps = simulation.substeps
-    samples = round(simulation.duration / period) + 1
-    columns = np.array([arm.joint_index(name) for name in scenario.arm.controlled])
-    held = np.array([arm.joint_index(name) for name in scenario.hold.angles], dtype=int)
-    signs = np.array([joint.angle_map.sign for joint in arm.joints])
-    u_max = np.array([p.voltage_max for p in plant.actuators.params])
-    limits = np.array([[joint.lower, joint.upper] for joint in arm.joints])
-    margin = math.radians(simulation.divergence_margin)
-
-    eta_hold = np.array([scenario.hold.angles[arm.joint_names[j]] for j in held])
-    eta0 = np.empty(nv)
-    eta0[columns] = scenario.reference.initial
-    eta0[held] = eta_hold
-    y = plant.state(arm.to_joint(eta0), np.zeros(nv))
-    delay = plant.actuators.delay_line()
-    derivative = plant.derivative
-    q_des = arm.to_joint(eta0)
-    paper_q_des = eta0.copy()
-
-    log = _Log(samples, nv, n)
-    saturated_since = np.full(n, np.nan)
+    run = _Run(scenario, plant, ctrl)
+    simulation = scenario.simulation
     if progress is None:
         progress = sys.stderr.isatty() and simulation.duration >= PROGRESS_MIN_DURATION
     bar = tqdm(
@@ -163,53 +301,43 @@ def simulate(
         leave=False,
         disable=not progress,
     )
+    use_law = compiled and getattr(ctrl, "compiled_law", None) is not None
+    period = simulation.control_period
+    chunk = FIRST_CHUNK
+    if observer is not None:
+        chunk = max(1, round(OBSERVED_CHUNK_SECONDS / period))
     failure: str | None = None
     interrupted = False
-    full_command = np.zeros(nv)
-    t = 0.0
+    k = 0
     try:
-        for k in range(samples):
-            t = k * period
-            q, q_dot = y[:nv], y[nv : 2 * nv]
-            failure = _check_state(t, y, nv, arm.joint_names, limits, margin)
-            if failure is not None:
-                break
-            eta_true = arm.to_paper(q)
-            eta_dot_true = arm.rate_to_paper(q_dot)
-            eta_m, eta_dot_m = sensor.measure(eta_true[columns], eta_dot_true[columns])
-            ref = scenario.reference.at(t)
-            u = ctrl(t, eta_m, eta_dot_m, Reference(*ref))
-            full_command[columns] = u
-            full_command[held] = np.clip(
-                scenario.hold.gain * (eta_hold - eta_true[held]), -u_max[held], u_max[held]
-            )
-            signed = signs * full_command
-            delayed = delay.push(signed)
-            y_dot = derivative(t, y, delayed)
-            paper_q_des[columns] = ref[0]
-            q_des = arm.to_joint(paper_q_des)
-            q_ddot = y_dot[nv : 2 * nv]
-            paper_state = (eta_true, eta_dot_true, arm.rate_to_paper(q_ddot))
-            torque = plant.actuators.torque(y[2 * nv :], delayed, q_dot)
-            _record(log, k, t, y, q_ddot, paper_state, signs * torque, columns, ref, u, q_des, ctrl)
+        while k < run.samples:
+            start = time.perf_counter()
+            if use_law:
+                status, stop, joint = run.run_compiled(k, min(k + chunk, run.samples))
+            else:
+                status, stop, joint = run.run_python(k)
+            if status == kernel.LAW_NON_FINITE:
+                raise ControllerError(
+                    f"{ctrl.name}: the control law gave a non-finite voltage at "
+                    f"t = {stop * period!r} s; its states diverged (call reset())"
+                )
             if observer is not None:
-                observer(t, y[:nv].copy(), q_des)
-            failure = _check_saturation(
-                t, ctrl, u, saturated_since, scenario, columns, arm.joint_names
-            )
-            if failure is not None or k == samples - 1:
+                for row in range(k, run.count):
+                    observer(run.log.t[row], run.log.q[row].copy(), run.log.q_des[row].copy())
+            bar.update((run.count - k) * period)
+            if status != kernel.OK:
+                failure = run.failure(status, stop, joint)
                 break
-            for step in range(substeps):
-                if step:
-                    delayed = delay.push(signed)
-                y = rk4_step(derivative, t + step * h, y, h, delayed)
-            bar.update(period)
+            if use_law and observer is None:
+                per_sample = (time.perf_counter() - start) / (stop - k)
+                chunk = int(min(max(CHUNK_SECONDS / max(per_sample, 1e-9), 1), 100_000))
+            k = stop
     except KeyboardInterrupt:
         interrupted = True
-        failure = f"stopped by Ctrl-C at t = {t:.3f} s; {log.count} samples kept"
+        failure = f"stopped by Ctrl-C at t = {run.count * period:.3f} s; {run.count} samples kept"
     finally:
         bar.close()
-    record = _finish(scenario, controller, ctrl, log, failure, command, interrupted)
+    record = _finish(scenario, controller, ctrl, run.arrays(), failure, command, interrupted)
     if interrupted:
         raise SimulationInterrupted(f"{scenario.name} / {controller}: {failure}", record)
     if failure is not None:
@@ -217,110 +345,15 @@ def simulate(
     return record
 
 
-def _check_state(
-    t: float,
-    y: np.ndarray,
-    nv: int,
-    names: tuple[str, ...],
-    limits: np.ndarray,
-    margin: float,
-) -> str | None:
-    """A divergence message for a non-finite state or a joint far beyond its limits, else None."""
-    q = y[:nv]
-    finite = bool(np.isfinite(y).all())
-    outside = np.flatnonzero((q < limits[:, 0] - margin) | (q > limits[:, 1] + margin))
-    if finite and not outside.size:
-        return None
-    state = (
-        f"q = {np.array2string(q, precision=4)} rad, "
-        f"q_dot = {np.array2string(y[nv : 2 * nv], precision=4)} rad/s"
-    )
-    if not finite:
-        index = int(np.flatnonzero(~np.isfinite(y))[0]) % nv
-        return f"diverged at t = {t:.4f} s: non-finite state at joint {names[index]!r}; {state}"
-    j = int(outside[0])
-    return (
-        f"diverged at t = {t:.4f} s: joint {names[j]!r} at q = {q[j]:.4f} rad is more than "
-        f"{math.degrees(margin):g} deg beyond its limits "
-        f"[{limits[j, 0]:.4f}, {limits[j, 1]:.4f}] rad; {state}"
-    )
-
-
-def _check_saturation(
-    t: float,
-    ctrl: Any,
-    u: np.ndarray,
-    saturated_since: np.ndarray,
-    scenario: Scenario,
-    columns: np.ndarray,
-    names: tuple[str, ...],
-) -> str | None:
-    """Track how long each controlled joint has been saturated; a message once too long."""
-    diagnostics = ctrl.diagnostics
-    saturated = (
-        diagnostics.saturation != 0.0
-        if diagnostics is not None
-        else np.abs(u) >= ctrl.u_max * (1.0 - 1e-12)
-    )
-    saturated_since[~saturated] = np.nan
-    start = saturated & np.isnan(saturated_since)
-    saturated_since[start] = t
-    lasting = t - saturated_since
-    limit = scenario.simulation.saturation_time
-    worst = np.flatnonzero(lasting > limit)
-    if worst.size:
-        j = int(worst[0])
-        return (
-            f"diverged at t = {t:.4f} s: joint {names[columns[j]]!r} saturated at "
-            f"U = {u[j]:+.3f} V since t = {saturated_since[j]:.4f} s "
-            f"(limit {limit:g} s)"
-        )
-    return None
-
-
-def _record(
-    log: _Log,
-    k: int,
-    t: float,
-    y: np.ndarray,
-    q_ddot: np.ndarray,
-    paper_state: tuple[np.ndarray, np.ndarray, np.ndarray],
-    paper_torque: np.ndarray,
-    columns: np.ndarray,
-    ref: tuple[np.ndarray, np.ndarray, np.ndarray],
-    u: np.ndarray,
-    q_des: np.ndarray,
-    ctrl: Any,
-) -> None:
-    """Store sample k: state y, q̈, paper (η, η̇, η̈) and torque of all joints, reference, U."""
-    nv = q_des.shape[0]
-    eta, eta_dot, eta_ddot = paper_state
-    log.t[k] = t
-    log.q[k], log.q_dot[k], log.q_des[k] = y[:nv], y[nv : 2 * nv], q_des
-    log.q_ddot[k] = q_ddot
-    log.eta[k], log.eta_dot[k], log.eta_ddot[k] = eta[columns], eta_dot[columns], eta_ddot[columns]
-    log.eta_des[k], log.eta_des_dot[k], log.eta_des_ddot[k] = ref
-    log.U[k] = u
-    log.tau[k] = paper_torque[columns]
-    diagnostics = ctrl.diagnostics
-    if diagnostics is not None:
-        for name in ("H_hat", "rho_hat", "s"):
-            value = getattr(diagnostics, name)
-            if value is not None:
-                getattr(log, name)[k] = value
-    log.count = k + 1
-
-
 def _finish(
     scenario: Scenario,
     controller: str,
     ctrl: Any,
-    log: _Log,
+    arrays: dict[str, np.ndarray],
     failure: str | None,
     command: list[str] | None,
     interrupted: bool = False,
 ) -> RunRecord:
-    arrays = log.arrays()
     metrics: dict[str, Any] = {}
     if failure is None:
         metrics = run_metrics(scenario, arrays)

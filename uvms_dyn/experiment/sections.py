@@ -45,6 +45,10 @@ stability limit of the stiffest mode (``benchmarks/convergence_study.py``; numbe
 README)."""
 DEFAULT_CONTROL_PERIOD = 0.01
 """Default controller sample period T_s [s] (the paper does not state its own)."""
+INTEGRATORS = ("rk4", "rosenbrock")
+"""Plant integration methods (:data:`uvms_dyn.plant.compiled.METHODS`)."""
+DEFAULT_INTEGRATOR = "rk4"
+"""Default plant integration method."""
 DEFAULT_CONTROLLED = ("neck", "shoulder", "elbow", "wrist")
 """Default ``arm.controlled``: the four joints of the paper's experiments."""
 
@@ -160,8 +164,9 @@ class SimulationSection(Section):
 
     Attributes:
         duration: Simulated time [s].
-        plant_step: Fixed RK4 step of the plant [s].
+        plant_step: Fixed step of the plant integrator [s].
         control_period: Controller sample period T_s [s], a whole multiple of plant_step.
+        integrator: The plant's integration method, one of :data:`INTEGRATORS`.
         seed: Seed of every random stream (sensor noise, current).
         divergence_margin: A joint further than this beyond its limits diverges [deg].
         saturation_time: Continuous saturation of a controlled joint for longer than this
@@ -170,11 +175,15 @@ class SimulationSection(Section):
 
     duration: float = number(doc="simulated time", unit="s", minimum=0.0)
     plant_step: float = number(
-        DEFAULT_PLANT_STEP, doc="fixed RK4 step of the plant", unit="s", minimum=0.0
+        DEFAULT_PLANT_STEP, doc="fixed step of the plant integrator", unit="s", minimum=0.0
     )
     control_period: float = number(
         DEFAULT_CONTROL_PERIOD, doc="controller sample period Ts, a multiple of plant_step",
         unit="s", minimum=0.0,
+    )
+    integrator: str = text(
+        DEFAULT_INTEGRATOR, choices=INTEGRATORS,
+        doc="plant integration: rosenbrock (ROS34PW2, the actuator damping implicit) or rk4",
     )
     seed: int = integer(0, doc="seeds the sensor noise and the Gauss-Markov current")
     divergence_margin: float = number(

@@ -1,4 +1,11 @@
-"""The sensor: what the controller measures of the true paper angles and rates."""
+"""The sensor: what the controller measures of the true paper angles and rates.
+
+Measured angle = quantise(η + noise·z₁), measured rate = η̇ + rate_noise·z₂, with z₁, z₂
+standard normals of the sensor's own seeded stream; the arithmetic runs compiled in
+:func:`uvms_dyn.experiment.kernel.measure`. The normals are drawn here in blocks, sample
+after sample in the same order whatever the block size, so a run gives the same noise
+whether its samples are measured one at a time or in chunks.
+"""
 
 from __future__ import annotations
 
@@ -11,18 +18,20 @@ from uvms_dyn.experiment.scenario import Scenario
 
 @dataclass
 class Sensor:
-    """The true paper angles and rates, plus noise and quantisation.
+    """Noise and quantisation of the measured angles and rates of n controlled joints.
 
     Attributes:
         noise: Angle noise standard deviation [deg] (0: none).
         rate_noise: Rate noise standard deviation [deg/s] (0: none).
         quantisation: Angle quantisation step [deg] (0: none); angles are rounded to it.
+        n: Number of controlled joints.
         rng: The seeded generator of the noise.
     """
 
     noise: float
     rate_noise: float
     quantisation: float
+    n: int
     rng: np.random.Generator
 
     @classmethod
@@ -32,15 +41,18 @@ class Sensor:
             scenario.sensor.noise,
             scenario.sensor.rate_noise,
             scenario.sensor.quantisation,
+            scenario.n,
             np.random.default_rng([scenario.simulation.seed, 1]),
         )
 
-    def measure(self, eta: np.ndarray, eta_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Measured (η [deg], η̇ [deg/s]) from the true values, each shape (n,)."""
-        if self.noise > 0.0:
-            eta = eta + self.rng.normal(0.0, self.noise, eta.shape)
-        if self.quantisation > 0.0:
-            eta = np.round(eta / self.quantisation) * self.quantisation
-        if self.rate_noise > 0.0:
-            eta_dot = eta_dot + self.rng.normal(0.0, self.rate_noise, eta_dot.shape)
-        return eta, eta_dot
+    @property
+    def rows(self) -> int:
+        """Standard normals per joint and sample: one per noise that is on (0, 1 or 2)."""
+        return int(self.noise > 0.0) + int(self.rate_noise > 0.0)
+
+    def normals(self, samples: int) -> np.ndarray:
+        """The next ``samples`` samples' standard normals, shape (samples, rows, n).
+
+        Row 0 is the angle noise when it is on, the next row the rate noise when it is on.
+        """
+        return self.rng.standard_normal((samples, self.rows, self.n))

@@ -61,6 +61,7 @@ class CompiledPlant:
         nv: Number of joints.
         step: Plant step h [s].
         method: The integration method.
+        method_code: Its code for :func:`~uvms_dyn.plant.kernels.advance.advance_sample`.
         tables: The kernel arguments (chain, tree, inertia, armature, gravity, link_ints,
             link_values, strips, actuators) in the order every kernel of
             :mod:`uvms_dyn.plant.kernels.plant` and :mod:`uvms_dyn.plant.kernels.advance`
@@ -72,7 +73,7 @@ class CompiledPlant:
             raise InputError(f"method: {method!r}; valid: {list(METHODS)}")
         self.plant = plant
         self.method = method
-        self._method_code = METHODS[method]
+        self.method_code = METHODS[method]
         self.nv = plant.nv
         self.step = plant.actuators.step
         chain, tree, link_ints, link_values, strips, actuators = plant._constants
@@ -105,12 +106,14 @@ class CompiledPlant:
 
         Entry [n, i] is v_c(t0 + (n + c_i) h) for stage i of plant step n, with the
         method's stage times c (:data:`~uvms_dyn.plant.kernels.advance.STAGE_TIMES`);
-        shape (substeps, 4, 3).
+        shape (max(substeps, 1), 4, 3) (the last sample of a run, with no substep, reads
+        row 0).
         """
-        fractions = advance_kernels.STAGE_TIMES[self._method_code]
-        times = t0 + self.step * (np.arange(substeps)[:, None] + fractions[None, :])
+        steps = max(substeps, 1)
+        fractions = advance_kernels.STAGE_TIMES[self.method_code]
+        times = t0 + self.step * (np.arange(steps)[:, None] + fractions[None, :])
         velocities = self.plant.plant.water.current.velocities(times.ravel())
-        return velocities.reshape(substeps, 4, 3)
+        return velocities.reshape(steps, 4, 3)
 
     def advance(
         self,
@@ -140,7 +143,7 @@ class CompiledPlant:
             delay_line.head,
             delay_line.delays,
             currents,
-            self._method_code,
+            self.method_code,
             self.step,
             substeps,
             delayed,

@@ -84,10 +84,12 @@ def advance_sample(
         buffer: Dead-time FIFO, ring of past commands [V], shape (depth, nv), updated.
         head: The ring row the next command goes to.
         delay: Dead time per joint in plant steps T_d/h, float, shape (nv,).
-        currents: World current velocity [m/s] at the stage times, shape (substeps, 4, 3).
+        currents: World current velocity [m/s] at the stage times, shape
+            (max(substeps, 1), 4, 3) (with no substep, row 0 holds the sample's start).
         method: :data:`RK4` or :data:`ROSENBROCK`.
         h: Plant step [s].
-        substeps: Plant steps in the sample, >= 0.
+        substeps: Plant steps in the sample, >= 0 (0: the last sample of a run; the FIFO
+            is pushed and the outputs below written, but the state is not advanced).
         sample_delayed: Written: the delayed command of the first plant step [V], (nv,).
         sample_rate: Written: ẏ at the start of the sample under that command, (3 nv,).
         sample_torque: Written: the actuator torque there [N m | N], (nv,).
@@ -95,7 +97,7 @@ def advance_sample(
     Returns:
         (status, steps, head): :data:`STATUS_OK` or :data:`STATUS_NON_FINITE`; the number of
         plant steps taken (the last one produced the non-finite state if status is not
-        OK); the ring row for the next command. With ``substeps`` = 0 nothing is written.
+        OK); the ring row for the next command.
     """
     nv = command.shape[0]
     size = y.shape[0]
@@ -113,6 +115,26 @@ def advance_sample(
     rhs = np.empty(nv)
     half = 0.5 * h
     weight = h / 6.0
+    if substeps == 0:
+        delay_push_into(buffer, head, delay, command, sample_delayed)
+        derivative_into(
+            chain,
+            tree,
+            inertia,
+            armature,
+            gravity,
+            link_ints,
+            link_values,
+            strips,
+            actuators,
+            work,
+            y,
+            sample_delayed,
+            currents[0, 0],
+            sample_rate,
+        )
+        sample_torque[:] = work[10]
+        return STATUS_OK, 0, (head + 1) % depth
     for step in range(substeps):
         delay_push_into(buffer, head, delay, command, delayed)
         head = (head + 1) % depth

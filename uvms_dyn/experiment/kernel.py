@@ -1,0 +1,388 @@
+"""The closed loop compiled: measuring, holding, logging and advancing the plant, per sample.
+
+One controller sample k (t_k = k·T_s) is two compiled phases around the control law:
+
+1. :func:`measure`: check the state (non-finite, or a joint beyond its limits by more
+   than the margin), the true paper angles and rates η = sign·degrees(q) + offset,
+   η̇ = sign·degrees(q̇) of every joint, the sensor (noise from pre-drawn standard
+   normals, then quantisation) for the controlled joints, and the reference (η_d, η̇_d,
+   η̈_d) of the step or the sinusoid at t_k;
+2. the law: a compiled law of :mod:`uvms_control.laws` inside :func:`run_samples`, or a
+   Python controller called between the two phases (any controller object);
+3. :func:`apply`: the saturation bookkeeping (a controlled joint saturated longer than
+   ``saturation_time`` diverges), the proportional voltage hold of the held joints
+   U_h = clip(gain·(η_hold − η_h), ±U_max), the signed command of every joint, the log of
+   row k, and the plant over the sample (:func:`~uvms_dyn.plant.kernels.advance.advance_sample`:
+   the dead-time FIFO and ``substeps`` plant steps, zero-order hold).
+
+Both paths of :func:`uvms_dyn.experiment.loop.simulate` run these same phases, so a
+controller gives the same record whether its law runs compiled (chunks of samples in
+one call of :func:`run_samples`) or is called from Python once per sample.
+
+Status codes (returned with the joint concerned): :data:`OK`, :data:`NON_FINITE`,
+:data:`BEYOND_LIMITS`, :data:`SATURATED`, :data:`LAW_NON_FINITE`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+from uvms_control.laws import law_step
+
+from uvms_dyn.plant.kernels.advance import advance_sample
+
+OK = 0
+"""The sample went through."""
+NON_FINITE = 1
+"""The state is not finite (the joint is the first non-finite entry's)."""
+BEYOND_LIMITS = 2
+"""A joint is further than the divergence margin beyond its limits."""
+SATURATED = 3
+"""A controlled joint's command has stayed saturated longer than the saturation time."""
+LAW_NON_FINITE = 4
+"""The compiled control law gave a non-finite voltage."""
+
+STEP = 0
+"""Reference code of :class:`~uvms_dyn.experiment.reference.StepReference`."""
+SINE = 1
+"""Reference code of :class:`~uvms_dyn.experiment.reference.SineReference`."""
+
+
+class LoopConstants(NamedTuple):
+    """What stays fixed over a run (nv plant joints, n controlled, nh held).
+
+    Attributes:
+        period: Controller sample period T_s [s].
+        substeps: Plant steps per sample.
+        method: Integration method code (:data:`uvms_dyn.plant.kernels.advance.RK4`, ...).
+        h: Plant step [s].
+        signs: Angle-map sign per joint, shape (nv,).
+        offsets: Angle-map offset per joint [deg], shape (nv,).
+        columns: Velocity indices of the controlled joints, int64, shape (n,).
+        held: Velocity indices of the held joints, int64, shape (nh,).
+        hold_angles: Hold angles of the held joints [deg], shape (nh,).
+        hold_gain: Proportional hold gain [V/deg].
+        plant_u_max: Actuator saturation per joint [V], shape (nv,).
+        control_u_max: The controller's voltage limit per controlled joint [V], shape (n,).
+        lower: Lower joint limits [rad], shape (nv,).
+        upper: Upper joint limits [rad], shape (nv,).
+        margin: Divergence margin beyond the limits [rad].
+        saturation_time: Longest continuous saturation of a controlled joint [s].
+        noise: Angle noise standard deviation [deg].
+        rate_noise: Rate noise standard deviation [deg/s].
+        quantisation: Angle quantisation step [deg] (0: none).
+        reference: :data:`STEP` or :data:`SINE`.
+        reference_first: Step: initial angles; sine: amplitude [deg], shape (n,).
+        reference_second: Step: target angles; sine: offset [deg], shape (n,).
+        reference_time: Step: the step time; sine: the period [s].
+    """
+
+    period: float
+    substeps: int
+    method: int
+    h: float
+    signs: np.ndarray
+    offsets: np.ndarray
+    columns: np.ndarray
+    held: np.ndarray
+    hold_angles: np.ndarray
+    hold_gain: float
+    plant_u_max: np.ndarray
+    control_u_max: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    margin: float
+    saturation_time: float
+    noise: float
+    rate_noise: float
+    quantisation: float
+    reference: int
+    reference_first: np.ndarray
+    reference_second: np.ndarray
+    reference_time: float
+
+
+class LoopState(NamedTuple):
+    """What the loop carries from sample to sample (updated in place).
+
+    Attributes:
+        y: Plant state [q, q̇, x_act], shape (3 nv,).
+        buffer: Dead-time FIFO ring [V], shape (depth, nv).
+        head: The FIFO's next row, int64, shape (1,).
+        delays: Dead time per joint in plant steps, shape (nv,).
+        saturation: Saturation signs of the previous sample per controlled joint, shape (n,).
+        saturated_since: Start of each controlled joint's saturation [s] (NaN: none), (n,).
+    """
+
+    y: np.ndarray
+    buffer: np.ndarray
+    head: np.ndarray
+    delays: np.ndarray
+    saturation: np.ndarray
+    saturated_since: np.ndarray
+
+
+class Measurement(NamedTuple):
+    """Scratch of one sample, written by :func:`measure` and read by :func:`apply`.
+
+    Attributes:
+        eta: True paper angles of every joint [deg], shape (nv,).
+        eta_dot: True paper rates of every joint [deg/s], shape (nv,).
+        measured: Measured angles of the controlled joints [deg], shape (n,).
+        measured_dot: Measured rates [deg/s], shape (n,).
+        reference: η_d [deg], η̇_d [deg/s], η̈_d [deg/s²] of the controlled joints, (3, n).
+        error: e = η_d − η and ė = η̇_d − η̇ of the measured values, shape (2, n).
+    """
+
+    eta: np.ndarray
+    eta_dot: np.ndarray
+    measured: np.ndarray
+    measured_dot: np.ndarray
+    reference: np.ndarray
+    error: np.ndarray
+
+
+class RunLog(NamedTuple):
+    """The record's arrays, one row per sample (:data:`uvms_dyn.experiment.record.ARRAY_FIELDS`).
+
+    Attributes:
+        t: [s], (N,).
+        q: [rad], (N, nv).
+        q_dot: [rad/s], (N, nv).
+        q_ddot: [rad/s²], (N, nv).
+        q_des: [rad], (N, nv).
+        eta: [deg], (N, n).
+        eta_dot: [deg/s], (N, n).
+        eta_ddot: [deg/s²], (N, n).
+        eta_des: [deg], (N, n).
+        eta_des_dot: [deg/s], (N, n).
+        eta_des_ddot: [deg/s²], (N, n).
+        U: [V], (N, n).
+        tau: [N m], (N, n).
+        H_hat: [V], (N, n).
+        rho_hat: [V], (N, n).
+        s: (N, n).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    q_dot: np.ndarray
+    q_ddot: np.ndarray
+    q_des: np.ndarray
+    eta: np.ndarray
+    eta_dot: np.ndarray
+    eta_ddot: np.ndarray
+    eta_des: np.ndarray
+    eta_des_dot: np.ndarray
+    eta_des_ddot: np.ndarray
+    U: np.ndarray
+    tau: np.ndarray
+    H_hat: np.ndarray
+    rho_hat: np.ndarray
+    s: np.ndarray
+
+
+@njit(cache=True)
+def measure(c, state, noise, t, m):
+    """Phase 1 of a sample at t [s]: check the state, measure, evaluate the reference.
+
+    Args:
+        c: :class:`LoopConstants`.
+        state: :class:`LoopState`.
+        noise: This sample's standard normals, shape (k, n): row 0 the angle noise when
+            ``c.noise`` > 0, the next row the rate noise when ``c.rate_noise`` > 0.
+        t: Sample time [s].
+        m: :class:`Measurement`, written.
+
+    Returns:
+        (status, joint): :data:`OK`, :data:`NON_FINITE` or :data:`BEYOND_LIMITS`, and the
+        velocity index of the joint concerned (0 when OK).
+    """
+    y = state.y
+    nv = c.signs.shape[0]
+    for i in range(y.shape[0]):
+        if not math.isfinite(y[i]):
+            return NON_FINITE, i % nv
+    for j in range(nv):
+        if y[j] < c.lower[j] - c.margin or y[j] > c.upper[j] + c.margin:
+            return BEYOND_LIMITS, j
+    for j in range(nv):
+        m.eta[j] = c.signs[j] * np.degrees(y[j]) + c.offsets[j]
+        m.eta_dot[j] = c.signs[j] * np.degrees(y[nv + j])
+    for i in range(c.columns.shape[0]):
+        angle = m.eta[c.columns[i]]
+        if c.noise > 0.0:
+            angle = angle + c.noise * noise[0, i]
+        if c.quantisation > 0.0:
+            angle = np.round(angle / c.quantisation) * c.quantisation
+        m.measured[i] = angle
+        rate = m.eta_dot[c.columns[i]]
+        if c.rate_noise > 0.0:
+            rate = rate + c.rate_noise * noise[1 if c.noise > 0.0 else 0, i]
+        m.measured_dot[i] = rate
+    for i in range(c.columns.shape[0]):
+        if c.reference == STEP:
+            value = c.reference_second[i] if t >= c.reference_time else c.reference_first[i]
+            m.reference[0, i] = value
+            m.reference[1, i] = 0.0
+            m.reference[2, i] = 0.0
+        else:
+            omega = 2.0 * math.pi / c.reference_time
+            phase = omega * t
+            sine, cosine = np.sin(phase), np.cos(phase)
+            amplitude = c.reference_first[i]
+            m.reference[0, i] = c.reference_second[i] + amplitude * sine
+            m.reference[1, i] = amplitude * omega * cosine
+            m.reference[2, i] = -amplitude * omega**2 * sine
+        m.error[0, i] = m.reference[0, i] - m.measured[i]
+        m.error[1, i] = m.reference[1, i] - m.measured_dot[i]
+    return OK, 0
+
+
+@njit(cache=True)
+def apply(tables, c, state, m, log, k, t, u, saturation, s, H_hat, rho_hat, currents, last):
+    """Phase 3 of sample k at t [s]: bookkeeping, hold, log row k, advance the plant.
+
+    Args:
+        tables: The plant tables of :class:`~uvms_dyn.plant.compiled.CompiledPlant`.
+        c: :class:`LoopConstants`.
+        state: :class:`LoopState`, updated.
+        m: This sample's :class:`Measurement`.
+        log: :class:`RunLog`, row k written.
+        k: Sample index.
+        t: Sample time [s].
+        u: The controller's (saturated) voltage per controlled joint [V], shape (n,).
+        saturation: Its saturation signs (−1, 0, +1), shape (n,).
+        s: Its sliding variable (NaN: none), shape (n,).
+        H_hat: Its estimate Ĥ [V] (NaN: none), shape (n,).
+        rho_hat: Its bound ρ̂ [V] (NaN: none), shape (n,).
+        currents: World current [m/s] at the stage times of the sample's plant steps,
+            shape (max(substeps, 1), 4, 3).
+        last: Whether this is the run's last sample (the plant is not advanced).
+
+    Returns:
+        (status, joint): :data:`OK` or :data:`SATURATED` and the controlled joint's index.
+    """
+    chain, tree, inertia, armature, gravity, link_ints, link_values, strips, actuators = tables
+    nv = c.signs.shape[0]
+    n = c.columns.shape[0]
+    y = state.y
+    command = np.zeros(nv)
+    for i in range(n):
+        command[c.columns[i]] = u[i]
+    for i in range(c.held.shape[0]):
+        j = c.held[i]
+        value = c.hold_gain * (c.hold_angles[i] - m.eta[j])
+        command[j] = min(max(value, -c.plant_u_max[j]), c.plant_u_max[j])
+    for j in range(nv):
+        command[j] = c.signs[j] * command[j]
+    # the log row: the state at t_k, the reference, the command and the estimates
+    log.t[k] = t
+    for j in range(nv):
+        log.q[k, j] = y[j]
+        log.q_dot[k, j] = y[nv + j]
+    for i in range(c.held.shape[0]):
+        j = c.held[i]
+        log.q_des[k, j] = np.radians(c.signs[j] * (c.hold_angles[i] - c.offsets[j]))
+    for i in range(n):
+        j = c.columns[i]
+        log.q_des[k, j] = np.radians(c.signs[j] * (m.reference[0, i] - c.offsets[j]))
+        log.eta[k, i] = m.eta[j]
+        log.eta_dot[k, i] = m.eta_dot[j]
+        log.eta_des[k, i] = m.reference[0, i]
+        log.eta_des_dot[k, i] = m.reference[1, i]
+        log.eta_des_ddot[k, i] = m.reference[2, i]
+        log.U[k, i] = u[i]
+        log.H_hat[k, i] = H_hat[i]
+        log.rho_hat[k, i] = rho_hat[i]
+        log.s[k, i] = s[i]
+    # the plant over the sample; ẏ and the torque of the first plant step complete the row
+    delayed = np.empty(nv)
+    rate = np.empty(y.shape[0])
+    torque = np.empty(nv)
+    _, _, head = advance_sample(
+        chain, tree, inertia, armature, gravity, link_ints, link_values, strips, actuators,
+        y, command, state.buffer, state.head[0], state.delays, currents, c.method, c.h,
+        0 if last else c.substeps, delayed, rate, torque,
+    )  # fmt: skip
+    state.head[0] = head
+    for j in range(nv):
+        log.q_ddot[k, j] = rate[nv + j]
+    for i in range(n):
+        j = c.columns[i]
+        log.eta_ddot[k, i] = c.signs[j] * np.degrees(rate[nv + j])
+        log.tau[k, i] = c.signs[j] * torque[j]
+    # continuous saturation of a controlled joint
+    worst = -1
+    for i in range(n):
+        if saturation[i] == 0.0:
+            state.saturated_since[i] = np.nan
+        elif math.isnan(state.saturated_since[i]):
+            state.saturated_since[i] = t
+        if worst < 0 and t - state.saturated_since[i] > c.saturation_time:
+            worst = i
+        state.saturation[i] = saturation[i]
+    if worst >= 0:
+        return SATURATED, worst
+    return OK, 0
+
+
+@njit(cache=True)
+def run_samples(tables, c, state, m, log, law, k0, k1, last, noise, currents):
+    """Samples k0 … k1 − 1 with a compiled law of :mod:`uvms_control.laws`, in one call.
+
+    Args:
+        tables: The plant tables of :class:`~uvms_dyn.plant.compiled.CompiledPlant`.
+        c: :class:`LoopConstants`.
+        state: :class:`LoopState`, updated.
+        m: :class:`Measurement` scratch.
+        log: :class:`RunLog`, rows k0 … written.
+        law: The controller's (code, params, state) (:class:`uvms_control.laws.CompiledLaw`);
+            its state is advanced in place.
+        k0: First sample.
+        k1: One past the last sample of the chunk.
+        last: The run's last sample index (no plant step after it).
+        noise: Standard normals of the chunk's samples, shape (k1 − k0, rows, n).
+        currents: World current [m/s] at the stage times of the chunk's plant steps, shape
+            ((k1 − k0)·max(substeps, 1), 4, 3), sample by sample.
+
+    Returns:
+        (status, k, joint): :data:`OK` and k1, or the status of the sample k that stopped the
+        run and the joint concerned (a velocity index for the state checks, a controlled
+        joint's index for :data:`SATURATED` and :data:`LAW_NON_FINITE`).
+    """
+    code, params, law_state = law
+    n = c.columns.shape[0]
+    unsaturated = np.empty(n)
+    u = np.empty(n)
+    saturation = np.empty(n)
+    s = np.empty(n)
+    H_hat = np.empty(n)
+    rho_hat = np.empty(n)
+    rows = max(c.substeps, 1)
+    for k in range(k0, k1):
+        i = k - k0
+        t = k * c.period
+        status, joint = measure(c, state, noise[i], t, m)
+        if status != OK:
+            return status, k, joint
+        law_step(
+            code, params, law_state, n, t, k == 0, m.error[0], m.error[1], m.reference[2],
+            state.saturation, unsaturated, s, H_hat, rho_hat,
+        )  # fmt: skip
+        for j in range(n):
+            if not math.isfinite(unsaturated[j]):
+                return LAW_NON_FINITE, k, j
+            value = min(max(unsaturated[j], -c.control_u_max[j]), c.control_u_max[j])
+            u[j] = value
+            saturation[j] = np.sign(unsaturated[j] - value)
+        status, joint = apply(
+            tables, c, state, m, log, k, t, u, saturation, s, H_hat, rho_hat,
+            currents[i * rows : (i + 1) * rows], k == last,
+        )  # fmt: skip
+        if status != OK:
+            return status, k, joint
+    return OK, k1, 0
