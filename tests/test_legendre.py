@@ -44,6 +44,21 @@ def test_scalar_path_equals_array_path_and_fills_out():
     np.testing.assert_array_equal(grid[..., 0], 1.0)
 
 
+@pytest.mark.parametrize("m", [0, 1, 2, 5, 9])
+def test_compiled_scalar_and_array_paths_agree_bit_for_bit(m):
+    """basis_into (the controllers' kernels), basis(scalar) and basis(array): one recursion."""
+    x_values = np.random.default_rng(2).uniform(-1.1, 1.1, 64)
+    array_path = legendre.basis(x_values, m)
+    compiled = np.empty(m + 1)
+    for x, row in zip(x_values, array_path, strict=True):
+        legendre.basis_into(float(x), m, compiled)
+        np.testing.assert_array_equal(compiled, row, strict=True)
+        np.testing.assert_array_equal(legendre.basis(float(x), m), row, strict=True)
+    strided = np.zeros((m + 1, 2))[:, 0]  # not contiguous: basis() still fills it
+    assert legendre.basis(float(x_values[0]), m, out=strided) is strided
+    np.testing.assert_array_equal(strided, array_path[0])
+
+
 @pytest.mark.parametrize("m", [0, 3, 8])
 def test_orthogonality_with_norms_2_over_2i_plus_1(m):
     nodes, weights = np.polynomial.legendre.leggauss(m + 2)  # exact for degree <= 2m + 3

@@ -13,6 +13,10 @@ whose first five members are written out in eq. 10. The P_k are orthogonal on
 [−1, 1] with ∫ P_i P_j dx = A_i·δ_ij, A_i = 2/(2i+1) (eq. 6c). The paper feeds
 the basis with x = sin(ωt) (Note 2), so the estimate Ĥ = P̂ᵀφ(sin ωt) is a
 function of time with period 2π/ω.
+
+The recursion is written once, in the compiled :func:`basis_into` that the controllers'
+kernels call at every sample; :func:`basis` uses it for a scalar x and applies the same
+expression elementwise to arrays, so every path gives the same bits.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from uvms_dyn.errors import InputError
 
@@ -35,6 +40,25 @@ def checked_order(m: object) -> int:
     return int(m)
 
 
+@njit(cache=True)
+def basis_into(x: float, m: int, out: np.ndarray) -> None:
+    """Write φ(x) = [P₀(x) … P_m(x)] into ``out[0 : m+1]`` by the recursion of eq. 7 (compiled).
+
+    No checks: the caller guarantees m >= 0 and at least m + 1 entries in ``out``
+    (:func:`basis` is the checked entry point).
+
+    Args:
+        x: Basis input, one number.
+        m: Highest polynomial order, >= 0.
+        out: Float array of shape (>= m+1,), written in place.
+    """
+    out[0] = 1.0
+    if m >= 1:
+        out[1] = x
+    for k in range(1, m):
+        out[k + 1] = ((2 * k + 1) * x * out[k] - k * out[k - 1]) / (k + 1)
+
+
 def basis(x: float | np.ndarray, m: int, out: np.ndarray | None = None) -> np.ndarray:
     """Evaluate φ(x) = [P₀(x) … P_m(x)] by the recursion of eq. 7.
 
@@ -43,7 +67,7 @@ def basis(x: float | np.ndarray, m: int, out: np.ndarray | None = None) -> np.nd
             on [−1, 1]; outside it the polynomials are still evaluated.
         m: Highest polynomial order, an integer >= 0 (m + 1 basis terms).
         out: Optional preallocated float array of shape S + (m+1,) to write
-            into (the per-sample path of the controllers allocates nothing).
+            into (so that repeated calls allocate nothing).
 
     Returns:
         The basis values, shape S + (m+1,); the last axis runs over k = 0..m.
@@ -62,14 +86,12 @@ def basis(x: float | np.ndarray, m: int, out: np.ndarray | None = None) -> np.nd
             out = np.empty(m + 1)
         elif out.shape != (m + 1,):
             raise InputError(f"out: expected shape ({m + 1},), got {out.shape}")
-        xf = float(x)
-        previous, current = 1.0, xf
-        out[0] = 1.0
-        if m >= 1:
-            out[1] = xf
-        for k in range(1, m):
-            previous, current = current, ((2 * k + 1) * xf * current - k * previous) / (k + 1)
-            out[k + 1] = current
+        if out.dtype == np.float64 and out.flags.c_contiguous:
+            basis_into(float(x), m, out)
+        else:  # one compiled signature for basis_into: go through a float64 buffer
+            values = np.empty(m + 1)
+            basis_into(float(x), m, values)
+            out[...] = values
         return out
     xa = np.asarray(x, dtype=float)
     shape = (*xa.shape, m + 1)
@@ -80,7 +102,7 @@ def basis(x: float | np.ndarray, m: int, out: np.ndarray | None = None) -> np.nd
     out[..., 0] = 1.0
     if m >= 1:
         out[..., 1] = xa
-    for k in range(1, m):
+    for k in range(1, m):  # basis_into's expression, elementwise: the same bits
         out[..., k + 1] = ((2 * k + 1) * xa * out[..., k] - k * out[..., k - 1]) / (k + 1)
     return out
 

@@ -1,7 +1,7 @@
 """``asmc_pid_fat``: the paper's adaptive sliding-mode PID controller with Legendre FAT.
 
-Yang et al. 2020, eqs. 13 and 18-20, in the resolved form of
-``shared/specs/controllers.md`` §1.3. Per joint i (vector form stacked over i,
+Yang et al. 2020, eqs. 13 and 18-20, in the resolved form given in
+``docs/controllers.md`` (asmc_pid_fat). Per joint i (vector form stacked over i,
 products elementwise), in degrees and volts, with the nominal model
 U = η̈ + H(η, t) of eq. 4:
 
@@ -15,32 +15,34 @@ U = η̈ + H(η, t) of eq. 4:
     dP̂/dt = λ1·φ·(kd·s + γ)ᵀ                                      (19)
     dρ̂/dt = λ2·(s + γ/kd)·r(s),  ρ̂ projected onto [0, ρ_max]      (20, α for the paper's ρ exponent)
 
-Departures from the literal paper and their reasons (spec §1.5; each choice
-is an option of :class:`AsmcPidFatParams`):
+Departures from the literal paper and their reasons (numbered as in
+``docs/controllers.md#departures-from-the-paper``; each choice is an option of
+:class:`AsmcPidFatParams`):
 
 * A is built from the gains, A = [[0, 1], [−ki/kd, −kp/kd]] (companion form
-  of eq. 16, issue 11). The paper's listed A = [0 1; 0.5 0.1] has eigenvalues
+  of eq. 16, departure 7). The paper's listed A = [0 1; 0.5 0.1] has eigenvalues
   +0.759 and −0.659, so no positive definite P0 exists; ``a_matrix =
-  "paper_literal"`` is rejected with that message (issue 12); ``"paper_order"``
+  "paper_literal"`` is rejected with that message (departure 8); ``"paper_order"``
   is the sensitivity variant [[0, 1], [−kp/kd, −ki/kd]].
-* u_c = −(h/kd)·s (``"cancel"``, issue 13): the only reading that makes the
+* u_c = −(h/kd)·s (``"cancel"``, departure 9): the only reading that makes the
   paper's V1 ≤ 0 claim true; h then has no effect. ``"none"``: u_c = 0;
   ``"literal"``: u_c = −(h/kd)·sᵀsign(s), the scalar ‖s‖₁ added to every joint.
-* sig is a sigmoid tanh(a·s/2) (``"sigmoid"``, issue 16) or ``"sign"``; K2, α,
-  m are not given by the paper (spec: K2 = K1 = 1.5, α = 0.5, m = 4).
-* ρ̂ is one value per joint (issue 14) and is projected onto [0, ρ_max]
-  (issue 18) with ρ_max = u_max/(K1 + K2) unless given; optional
+* sig is a sigmoid tanh(a·s/2) (``"sigmoid"``, departure 12) or ``"sign"``; K2, α,
+  m are not given by the paper (our choice: K2 = K1 = 1.5, α = 0.5, m = 4;
+  departures 12 and 16).
+* ρ̂ is one value per joint (departure 10) and is projected onto [0, ρ_max]
+  (departure 14) with ρ_max = u_max/(K1 + K2) unless given; optional
   σ-modification (σ > 0, a flagged deviation) adds −σλ1P̂ and −σλ2ρ̂.
 * Eq. 20 uses r(s) where the proof (eqs. 26-27) needs sign(s): the published
   law is implemented and the guarantee is uniform ultimate boundedness at best
-  (issue 17).
+  (departure 13).
 * Not in the paper: the integral z is held (conditional integration) and so
   are P̂ and ρ̂, joint by joint, while the previous sample was saturated and
   integrating would push U further into the limit (``anti_windup``); the
   adaptive states are advanced with step Ts by the backward rule before U is
   computed (``adaptation_step = "backward"``) or after it (``"forward"``, the
   plain explicit Euler; its extra sample of delay makes the paper's gains
-  chatter at every Ts tried, see ``PAPER``).
+  chatter at every Ts tried, see ``PAPER``); departures 19 and 18.
 
 Initial states: z = 0, P̂ = 0, ρ̂ = ``rho_initial`` (0).
 """
@@ -53,11 +55,11 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from uvms_dyn import legendre
 from uvms_dyn.errors import ControllerError
 
-from .base import ControllerBase, Estimates, register
-from .fat import adapt_column, held_by_windup, stacked_p0
+from .base import CompiledLawController, register
+from .fat import stacked_p0
+from .laws import ASMC_PARAMS, ASMC_PID_FAT, ASMC_STATE, U_C_CODES, CompiledLaw, reach
 from .params import (
     ControllerParams,
     Matrix2,
@@ -78,7 +80,7 @@ class AsmcPidFatParams(ControllerParams):
 
     Attributes:
         omega: ω of the basis input x = sin(ωt) [rad/s] (paper 0.2).
-        m: Legendre order; m + 1 basis terms (not in the paper; spec 4).
+        m: Legendre order; m + 1 basis terms (not in the paper; 4, departure 16).
         kp: Surface gain on e (paper 0.5), per joint, > 0.
         ki: Surface gain on ∫e (paper 0.1), per joint, >= 0 (0 makes A singular).
         kd: Surface gain on ė (paper 1), per joint, > 0 (the law divides by kd).
@@ -87,14 +89,16 @@ class AsmcPidFatParams(ControllerParams):
         lambda2: Adaptation gain of ρ̂ (paper 1), per joint, >= 0 (0 = fixed bound).
         Q: Lyapunov weight, 2×2 symmetric positive definite (paper diag(400, 400)).
         K1: Linear gain of the reaching function (paper 1.5), per joint, >= 0.
-        K2: Power-rate gain of the reaching function (spec 1.5), per joint, >= 0.
-        alpha: Exponent α of |s|^α, in [0, 1] (spec 0.5; power-rate laws use 0 < α < 1).
+        K2: Power-rate gain of the reaching function (not in the paper; 1.5 = K1,
+            departure 12), per joint, >= 0.
+        alpha: Exponent α of |s|^α, in [0, 1] (not in the paper; 0.5, power-rate laws
+            use 0 < α < 1).
         sig: ``"sigmoid"`` (tanh(a·s/2)) or ``"sign"``.
-        sigmoid_slope: The sigmoid's slope a [per unit of s] (spec 10).
+        sigmoid_slope: The sigmoid's slope a [per unit of s] (not in the paper; 10).
         u_c: ``"cancel"`` (−(h/kd)·s), ``"none"`` or ``"literal"`` (−(h/kd)·‖s‖₁).
         a_matrix: ``"from_gains"``, ``"paper_order"`` or ``"paper_literal"`` (rejected).
         rho_max: Upper projection bound of ρ̂, per joint, or None for u_max/(K1 + K2).
-        rho_initial: ρ̂(0), per joint, in [0, ρ_max] (spec 0).
+        rho_initial: ρ̂(0), per joint, in [0, ρ_max] (not in the paper; 0).
         sigma: σ-modification leakage, per joint, >= 0 (0 = off, the paper).
         anti_windup: ``"conditional"`` (hold integrators while saturated) or ``"none"``.
         adaptation_step: ``"backward"`` (update states, then U) or ``"forward"``.
@@ -127,7 +131,7 @@ class AsmcPidFatParams(ControllerParams):
 
 
 PAPER = AsmcPidFatParams()
-"""The literal Section 4 values, plus the spec's K2 = 1.5, α = 0.5, m = 4.
+"""The literal Section 4 values, plus our K2 = 1.5, α = 0.5, m = 4 (not in the paper).
 
 Measured on the unit-gain 1-DOF plant η̈ = U − H(t) (H in the basis span, the
 eq. 32 sine for one joint, 5° initial error, 30 s): with the backward step it
@@ -171,14 +175,8 @@ saturated; the ``paper`` preset diverges on tuning_sine and the first ``sim`` pr
 
 On the unit-gain 1-DOF model η̈ = U − H(t) at Ts = 10 ms it still tracks and estimates H
 (max |e| 0.028° and max |H − Ĥ| 0.099 over 300-400 s, std ΔU 1.8e-3 V, V of eq. 21 never
-rising after 1 s), but P̂ is still far from P after 400 s (``tests/test_controllers.py``).
+rising after 1 s), but P̂ is still far from P after 400 s (``tests/control/test_controllers.py``).
 """
-
-
-@njit(cache=True)
-def _reach(s: float, K1: float, K2: float, alpha: float, use_sign: bool, slope: float) -> float:
-    switch = np.sign(s) if use_sign else np.tanh(0.5 * slope * s)
-    return K1 * s + K2 * abs(s) ** alpha * switch
 
 
 @njit(cache=True)
@@ -187,7 +185,7 @@ def _reach_all(
 ) -> np.ndarray:
     out = np.empty_like(s)
     for j in range(s.size):
-        out.flat[j] = _reach(s.flat[j], K1.flat[j], K2.flat[j], alpha, use_sign, slope)
+        out.flat[j] = reach(s.flat[j], K1.flat[j], K2.flat[j], alpha, use_sign, slope)
     return out
 
 
@@ -196,7 +194,8 @@ def reaching_function(
 ) -> np.ndarray:
     """r(s) = K1·s + K2·|s|^α·sig(s), elementwise (the reaching law of eqs. 18a, 20).
 
-    The controller evaluates this same function inside its per-sample kernel.
+    The controller's kernel (:func:`uvms_control.laws.law_step`) evaluates the same
+    :func:`uvms_control.laws.reach`.
 
     Args:
         s: Sliding variable, a number or an array of any shape.
@@ -242,62 +241,11 @@ def error_dynamics_matrix(kp: float, ki: float, kd: float, reading: str) -> np.n
     return np.array(_PAPER_LITERAL_A)
 
 
-_U_C_CODES = {"cancel": 0, "none": 1, "literal": 2}
-
-
-@njit(cache=True)
-def _asmc_step(
-    e, e_dot, eta_d_ddot, phi, saturation,
-    kp, ki, kd, h, K1, K2, p12, p22, step_P, step_rho, leak_P, leak_rho, rho_max,
-    alpha, use_sign, slope, u_c_code, Ts, advance_before, advance_after, anti_windup,
-    z, P_hat, rho_hat, U, s, H_hat, rho_used,
-):  # fmt: skip
-    """One sample of eqs. 13, 18-20 for every joint (states z, P_hat, rho_hat in place)."""
-    n = e.shape[0]
-    for i in range(n):
-        if advance_before and not (anti_windup and held_by_windup(e[i], saturation[i])):
-            z[i] += Ts * e[i]
-        s[i] = kp[i] * e[i] + ki[i] * z[i] + kd[i] * e_dot[i]
-    s_l1 = 0.0
-    for i in range(n):
-        s_l1 += abs(s[i])
-    for i in range(n):
-        gamma = p12[i] * e[i] + p22[i] * e_dot[i]
-        r = _reach(s[i], K1[i], K2[i], alpha, use_sign, slope)
-        drive_P = kd[i] * s[i] + gamma
-        drive_rho = (s[i] + gamma / kd[i]) * r
-        if anti_windup:
-            if held_by_windup(drive_P, saturation[i]):
-                drive_P = 0.0
-            if held_by_windup(drive_rho * r, saturation[i]):
-                drive_rho = 0.0
-        rho_next = min(max((rho_hat[i] + step_rho[i] * drive_rho) * leak_rho[i], 0.0), rho_max[i])
-        if advance_before:
-            adapt_column(P_hat, i, phi, step_P[i] * drive_P, leak_P[i])
-            rho_hat[i] = rho_next
-        H_hat[i] = 0.0
-        for k in range(phi.shape[0]):
-            H_hat[i] += phi[k] * P_hat[k, i]
-        rho_used[i] = rho_hat[i]
-        if u_c_code == 0:
-            u_c = -(h[i] / kd[i]) * s[i]
-        elif u_c_code == 2:
-            u_c = -(h[i] / kd[i]) * s_l1
-        else:
-            u_c = 0.0
-        U[i] = (
-            kp[i] * e_dot[i] + ki[i] * e[i] + kd[i] * eta_d_ddot[i] + kd[i] * H_hat[i]
-            + h[i] * s[i] + rho_hat[i] * r
-        ) / kd[i] + u_c  # fmt: skip
-        if advance_after:
-            adapt_column(P_hat, i, phi, step_P[i] * drive_P, leak_P[i])
-            rho_hat[i] = rho_next
-            if not (anti_windup and held_by_windup(e[i], saturation[i])):
-                z[i] += Ts * e[i]
-
-
-class AsmcPidFat(ControllerBase):
+class AsmcPidFat(CompiledLawController):
     """The proposed controller of Yang et al. 2020 (see the module docstring).
+
+    Its law is ``laws.ASMC_PID_FAT``; the states :attr:`z`, :attr:`P_hat` and
+    :attr:`rho_hat` are views into the law's state array.
 
     Args:
         params: :class:`AsmcPidFatParams`.
@@ -306,9 +254,6 @@ class AsmcPidFat(ControllerBase):
 
     Attributes:
         P0: Lyapunov matrix per joint, shape (n, 2, 2).
-        z: Integral of e [deg s], shape (n,).
-        P_hat: Legendre coefficients P̂, shape (m+1, n).
-        rho_hat: Error-bound estimates ρ̂, shape (n,).
 
     Raises:
         ControllerError: Invalid parameters, e.g. a non-Hurwitz A (no positive
@@ -347,39 +292,55 @@ class AsmcPidFat(ControllerBase):
             ]
         )
         self.P0 = stacked_p0(A, np.array(p.Q), self.name)
-        self._p12, self._p22 = self.P0[:, 0, 1].copy(), self.P0[:, 1, 1].copy()
-        self._step_P, self._step_rho = Ts * lambda1, Ts * lambda2
-        self._leak_P = 1.0 / (1.0 + Ts * lambda1 * sigma)
-        self._leak_rho = 1.0 / (1.0 + Ts * lambda2 * sigma)
-        self._u_c_code = _U_C_CODES[p.u_c]
-        self._phi = np.empty(p.m + 1)
+        constants = {
+            "m": p.m,
+            "omega": p.omega,
+            "Ts": self.Ts,
+            "alpha": p.alpha,
+            "sign": p.sig == "sign",
+            "sigmoid_slope": p.sigmoid_slope,
+            "u_c": U_C_CODES[p.u_c],
+            "backward": p.adaptation_step == "backward",
+            "anti_windup": p.anti_windup == "conditional",
+            "kp": self.kp,
+            "ki": self.ki,
+            "kd": self.kd,
+            "h": self.h,
+            "K1": self.K1,
+            "K2": self.K2,
+            "p12": self.P0[:, 0, 1],
+            "p22": self.P0[:, 1, 1],
+            "step_P": self.Ts * lambda1,
+            "step_rho": self.Ts * lambda2,
+            "leak_P": 1.0 / (1.0 + self.Ts * lambda1 * sigma),
+            "leak_rho": 1.0 / (1.0 + self.Ts * lambda2 * sigma),
+            "rho_max": self.rho_max,
+        }
+        state = ASMC_STATE.pack(n, p.m, {"z": 0.0, "rho_hat": 0.0, "P_hat": 0.0})
+        self._law = CompiledLaw(ASMC_PID_FAT, ASMC_PARAMS.pack(n, p.m, constants), state)
+        self._z = ASMC_STATE.view(state, "z", n, p.m)
+        self._rho_hat = ASMC_STATE.view(state, "rho_hat", n, p.m)
+        self._P_hat = ASMC_STATE.view(state, "P_hat", n, p.m)
         self.reset()
 
-    def _reset_states(self) -> None:
-        self.z = np.zeros(self.n)
-        self.P_hat = np.zeros((self.params.m + 1, self.n))
-        self.rho_hat = self.rho_initial.copy()
+    @property
+    def z(self) -> np.ndarray:
+        """Integral of e [deg s], shape (n,): a view into the law's state."""
+        return self._z
 
-    def _control(self, t, e, e_dot, eta_d_ddot, eta, eta_dot):
-        p = self.params
-        backward = p.adaptation_step == "backward"
-        phi = legendre.basis(legendre.sine_input(t, p.omega), p.m, out=self._phi)
-        U, s, H_hat, rho_used = (
-            np.empty(self.n),
-            np.empty(self.n),
-            np.empty(self.n),
-            np.empty(self.n),
-        )
-        _asmc_step(
-            e, e_dot, eta_d_ddot, phi, self._saturation,
-            self.kp, self.ki, self.kd, self.h, self.K1, self.K2, self._p12, self._p22,
-            self._step_P, self._step_rho, self._leak_P, self._leak_rho, self.rho_max,
-            p.alpha, p.sig == "sign", p.sigmoid_slope, self._u_c_code, self.Ts,
-            backward and not self._first_sample, not backward, p.anti_windup == "conditional",
-            self.z, self.P_hat, self.rho_hat, U, s, H_hat, rho_used,
-        )  # fmt: skip
-        estimates = Estimates(s=s, H_hat=H_hat, rho_hat=rho_used, P_hat=self.P_hat.copy())
-        return U, estimates
+    @property
+    def P_hat(self) -> np.ndarray:
+        """Legendre coefficients P̂, shape (m+1, n), column i for joint i: a view."""
+        return self._P_hat
+
+    @property
+    def rho_hat(self) -> np.ndarray:
+        """Error-bound estimates ρ̂, shape (n,): a view into the law's state."""
+        return self._rho_hat
+
+    def _reset_states(self) -> None:
+        self._law.state[:] = 0.0
+        self._rho_hat[:] = self.rho_initial
 
 
 register(AsmcPidFat, {"paper": PAPER, "sim": SIM}, default_preset="paper")

@@ -25,6 +25,15 @@ the initial states without integrating (z(0) = 0, P̂(0) = 0, ...); later calls
 advance the states by one step Ts. Anti-windup, where a controller has
 integrators, uses the saturation of the previous sample (``Diagnostics.saturation``).
 
+The fast path. A controller whose law is one of the compiled kernels of
+:mod:`uvms_control.laws` (``pid``, ``smc``, ``asmc_pid_fat``, ``fat_zirkohi``) returns it
+from :attr:`ControllerBase.compiled_law`; every other controller (``computed_torque``, a
+user's) returns None and is called per sample. A compiled closed loop runs
+:func:`~uvms_control.laws.law_step` on the law's arrays for a chunk of samples (the
+controller's own states advance in place), saturates as :meth:`ControllerBase.__call__`
+does, and then calls :meth:`ControllerBase.synchronise` with the chunk's last sample, after
+which the object is exactly as if it had been called at every sample.
+
 The registry maps controller names to classes and parameter presets;
 :func:`make_controller` is the one factory the simulator and scenarios use.
 """
@@ -42,6 +51,7 @@ import numpy as np
 from uvms_dyn.errors import ControllerError, InputError
 from uvms_dyn.validate import positive, vector
 
+from .laws import CompiledLaw, law_step
 from .params import ControllerParams
 
 _TIME_TOLERANCE = 1e-6
@@ -169,11 +179,82 @@ class ControllerBase(ABC):
         self.diagnostics: Diagnostics | None = None
 
     def reset(self) -> None:
-        """Restore the initial state: the next call is a first call again."""
+        """Restore the initial state: the next call is a first call again.
+
+        A compiled law's ``state`` array is refilled in place (the same array).
+        """
         self._t_previous = None
         self._saturation = np.zeros(self.n)
         self.diagnostics = None
         self._reset_states()
+
+    @property
+    def compiled_law(self) -> CompiledLaw | None:
+        """The controller's law in compiled form, or None (then it runs only per sample).
+
+        The arrays are the controller's own: :func:`~uvms_control.laws.law_step` on them
+        advances this controller's states, and :meth:`reset` refills ``state`` in place,
+        so a :class:`~uvms_control.laws.CompiledLaw` fetched once stays valid. After
+        running the law outside :meth:`__call__`, call :meth:`synchronise`.
+        """
+        return None
+
+    def synchronise(
+        self,
+        t: float,
+        saturation: Any,
+        u_unsaturated: Any,
+        s: Any,
+        H_hat: Any,
+        rho_hat: Any,
+    ) -> None:
+        """Catch the object up after a compiled loop ran :attr:`compiled_law` up to time t.
+
+        The loop has advanced the states in place; this sets what :meth:`__call__`
+        would have set at its last sample: the time of the last call (so the next call
+        must come at t + Ts), the saturation signs for the next sample's anti-windup and
+        :attr:`diagnostics` (with P̂ from the states where the controller has it). The
+        arguments are copied.
+
+        Args:
+            t: Time of the last sample the loop ran [s].
+            saturation: That sample's saturation signs (−1, 0, +1), shape (n,).
+            u_unsaturated: That sample's unsaturated voltage [V], shape (n,).
+            s: ``law_step``'s ``s`` output of that sample, shape (n,).
+            H_hat: Its ``H_hat`` output, shape (n,).
+            rho_hat: Its ``rho_hat`` output, shape (n,). Outputs the controller does not
+                provide (NaN from the kernel) are ignored.
+
+        Raises:
+            ControllerError: The controller has no compiled law.
+            InputError: A wrong shape, a non-finite value where the controller provides
+                the quantity, or a saturation entry other than −1, 0, +1.
+        """
+        if self.compiled_law is None:
+            raise ControllerError(
+                f"{self.name}: has no compiled law to synchronise; call it at every sample"
+            )
+        if isinstance(t, bool) or not isinstance(t, int | float | np.integer | np.floating):
+            raise InputError(f"{self.name}: synchronise: t must be a number [s], got {t!r}")
+        if not math.isfinite(t):
+            raise InputError(f"{self.name}: synchronise: t = {t}, expected a finite time [s]")
+        saturation = vector(f"{self.name}: synchronise: saturation", saturation, self.n).copy()
+        if not np.all((saturation == -1.0) | (saturation == 0.0) | (saturation == 1.0)):
+            raise InputError(
+                f"{self.name}: synchronise: saturation = {saturation.tolist()}, "
+                f"expected entries -1, 0 or +1"
+            )
+        u_unsaturated = vector(f"{self.name}: synchronise: u_unsaturated", u_unsaturated, self.n)
+        provided = {}
+        for label, value in (("s", s), ("H_hat", H_hat), ("rho_hat", rho_hat)):
+            if label in self.diagnostic_fields:
+                provided[label] = vector(f"{self.name}: synchronise: {label}", value, self.n).copy()
+            else:
+                provided[label] = None
+        estimates = self._estimates(provided["s"], provided["H_hat"], provided["rho_hat"])
+        self._t_previous = float(t)
+        self._saturation = saturation
+        self.diagnostics = Diagnostics(u_unsaturated.copy(), saturation, *estimates)
 
     @property
     def _first_sample(self) -> bool:
@@ -230,6 +311,21 @@ class ControllerBase(ABC):
     def _reset_states(self) -> None:  # noqa: B027 - controllers without states need nothing
         """Reset the subclass's own states (integrators, estimates)."""
 
+    def _estimates(
+        self, s: np.ndarray | None, H_hat: np.ndarray | None, rho_hat: np.ndarray | None
+    ) -> Estimates:
+        """The sample's :class:`Estimates`, the fields named in ``diagnostic_fields``.
+
+        P̂ is a copy of the controller's ``P_hat`` attribute.
+        """
+        fields = self.diagnostic_fields
+        return Estimates(
+            s=s if "s" in fields else None,
+            H_hat=H_hat if "H_hat" in fields else None,
+            rho_hat=rho_hat if "rho_hat" in fields else None,
+            P_hat=self.P_hat.copy() if "P_hat" in fields else None,  # type: ignore[attr-defined]
+        )
+
     @abstractmethod
     def _control(
         self,
@@ -263,15 +359,47 @@ class ControllerBase(ABC):
         return t
 
     def _vector(self, label: str, value: Any) -> np.ndarray:
-        if type(value) is np.ndarray and value.shape == self._shape and value.dtype == np.float64:
+        # float64, C-contiguous: the one signature of law_step (module laws)
+        if (
+            type(value) is np.ndarray
+            and value.shape == self._shape
+            and value.dtype == np.float64
+            and value.flags.c_contiguous
+        ):
             return value
-        return vector(f"{self.name}: {label}", value, self.n)
+        return np.ascontiguousarray(vector(f"{self.name}: {label}", value, self.n))
 
     def _name_non_finite(self, *arrays: np.ndarray) -> None:
         labels = ("eta", "eta_dot", "ref.eta_d", "ref.eta_d_dot", "ref.eta_d_ddot")
         for label, array in zip(labels, arrays, strict=True):
             vector(f"{self.name}: {label}", array, self.n)
         raise InputError(f"{self.name}: measurements or reference too large (|value| > 1e150)")
+
+
+class CompiledLawController(ControllerBase):
+    """A controller whose law is a compiled kernel of :mod:`uvms_control.laws`.
+
+    The subclass packs its :class:`~uvms_control.laws.CompiledLaw` into ``self._law`` in
+    ``__init__`` (its state attributes views into ``self._law.state``) and refills the
+    state in place in :meth:`_reset_states`. Per-sample calls and compiled loops then run
+    the same :func:`~uvms_control.laws.law_step`.
+    """
+
+    _law: CompiledLaw
+
+    @property
+    def compiled_law(self) -> CompiledLaw:
+        """The law's code, packed constants and states (see :class:`ControllerBase`)."""
+        return self._law
+
+    def _control(self, t, e, e_dot, eta_d_ddot, eta, eta_dot):
+        law, n = self._law, self.n
+        u, s, H_hat, rho_hat = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+        law_step(
+            law.code, law.params, law.state, n, t, self._t_previous is None,
+            e, e_dot, eta_d_ddot, self._saturation, u, s, H_hat, rho_hat,
+        )  # fmt: skip
+        return u, self._estimates(s, H_hat, rho_hat)
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,7 @@
-"""Pieces shared by the two Legendre-FAT controllers: Lyapunov matrix P0, adaptation step.
+"""The Lyapunov matrix P0 shared by the two Legendre-FAT controllers, and their discretisation.
 
 P0 solves AᵀP0 + P0·A = −Q for the error dynamics Ė = A·E + B·w with
-E = [e, ė]ᵀ and B = [0, 1]ᵀ (seed eq. 17); it is computed per joint with
+E = [e, ė]ᵀ and B = [0, 1]ᵀ (eq. 17); it is computed per joint with
 ``scipy.linalg.solve_continuous_lyapunov`` and accepted only when A is Hurwitz
 and P0 is positive definite. The term γ = BᵀP0·E = p12·e + p22·ė is what the
 paper writes as (P0B)ᵀE.
@@ -12,13 +12,13 @@ leakage term (stable for any Ts·λ·σ). With ``adaptation_step = "backward"`` 
 controllers take this step with the newest measurement (in d_k) before computing
 U, so U_k uses θ_k (backward Euler in the measured signals); with ``"forward"``
 they take it after U, so U_k uses θ_{k−1} (explicit Euler, one more sample of
-delay in the adaptation loop).
+delay in the adaptation loop). The step is :func:`uvms_control.laws.adapt_column`, inside
+the compiled laws.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 from scipy.linalg import solve_continuous_lyapunov
 
 from uvms_dyn.errors import ControllerError
@@ -74,34 +74,3 @@ def stacked_p0(A_per_joint: np.ndarray, Q: np.ndarray, controller: str) -> np.nd
     return np.stack(
         [lyapunov_p0(A, Q, f"{controller} joint {i}") for i, A in enumerate(A_per_joint)]
     )
-
-
-@njit(cache=True)
-def held_by_windup(contribution: float, saturation: float) -> bool:
-    """Conditional-integration anti-windup test for one joint's integrator.
-
-    Args:
-        contribution: A number whose sign is the sign of the change in U that
-            integrating this sample would cause.
-        saturation: The previous sample's saturation sign of the joint (−1, 0, +1).
-
-    Returns:
-        True (hold the integrator) when U was saturated and integrating would
-        push it further into the limit.
-    """
-    return saturation != 0.0 and np.sign(contribution) == saturation
-
-
-@njit(cache=True)
-def adapt_column(P_hat: np.ndarray, i: int, phi: np.ndarray, step: float, leak: float) -> None:
-    """In place: p̂_i ← (p̂_i + step·φ)·leak, one step of dp̂_i/dt = λ1·(φ·d_i − σ·p̂_i).
-
-    Args:
-        P_hat: Legendre coefficients, shape (m+1, n); column i is updated.
-        i: Joint index.
-        phi: Basis values φ(x) at this sample, shape (m+1,).
-        step: Ts·λ1·d_i, with d_i the joint's drive (e.g. kd·s_i + γ_i), or 0 when held.
-        leak: 1/(1 + Ts·λ1·σ) (1.0 without σ-modification).
-    """
-    for k in range(phi.shape[0]):
-        P_hat[k, i] = (P_hat[k, i] + step * phi[k]) * leak

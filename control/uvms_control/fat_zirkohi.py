@@ -2,13 +2,13 @@
 
 **This is not Zirkohi's published controller.** The full text of [17] was not
 available (only its title and abstract were found; no public code exists), so
-the control law below is reconstructed from what the seed paper says about
+the control law below is reconstructed from what the paper says about
 [17]: an online Legendre-polynomial approximation of the uncertainty (the same
 eqs. 6-10, fed with x = sin(ωt)), coefficient laws "derived from the stability
 analysis", a **fixed** error bound that is hard to choose (too large causes
-chattering), no PID surface and no treatment of joint lag. The seed's EᵀP0E
+chattering), no PID surface and no treatment of joint lag. The paper's EᵀP0E
 Lyapunov term and sign(EᵀP0B) suggest a Wang-type direct-adaptive structure,
-which is what is built here (``shared/specs/controllers.md`` §2).
+which is what is built here (``docs/controllers.md``, fat_zirkohi).
 
 R-A, the default (``reconstruction = "R-A"``), per joint i in degrees and volts,
 with the same nominal model U = η̈ + H(η, t):
@@ -19,7 +19,7 @@ with the same nominal model U = η̈ + H(η, t):
 
 Closed loop ë + k1·ė + k0·e = p̃ᵀφ + ε − ρ0·sign(γ); with V = ½EᵀPE + ‖p̃‖²/(2λ1),
 V̇ ≤ −½EᵀQE + |γ|(|ε| − ρ0) ≤ 0 once ρ0 ≥ sup|ε|: correct by construction, and
-exactly the fixed-bound property the seed criticises. With the defaults k1 =
+exactly the fixed-bound property the paper criticises. With the defaults k1 =
 kp/kd = 0.5, k0 = ki/kd = 0.1 and the same Q, A_c and P equal the proposed
 controller's A and P0, so R-A differs from ``asmc_pid_fat`` only by: no PID
 surface, no kd·s term in the adaptation, a fixed ρ0, and sign instead of r(s).
@@ -42,12 +42,10 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
-from numba import njit
 
-from uvms_dyn import legendre
-
-from .base import ControllerBase, Estimates, register
-from .fat import adapt_column, held_by_windup, stacked_p0
+from .base import CompiledLawController, register
+from .fat import stacked_p0
+from .laws import FAT_PARAMS, FAT_STATE, FAT_ZIRKOHI, CompiledLaw
 from .params import (
     ControllerParams,
     Matrix2,
@@ -64,17 +62,17 @@ from .params import (
 class FatZirkohiParams(ControllerParams):
     """Parameters of ``fat_zirkohi``; the defaults are the ``paper`` preset.
 
-    The values of [17] are unknown; the defaults share the seed's Section 4 values
+    The values of [17] are unknown; the defaults share the paper's Section 4 values
     where the two methods have the same symbol.
 
     Attributes:
         omega: ω of the basis input x = sin(ωt) [rad/s] (0.2).
         m: Legendre order (4).
-        k0: Error-dynamics gain on e [1/s²] (0.1 = ki/kd of the seed).
-        k1: Error-dynamics gain on ė [1/s] (0.5 = kp/kd of the seed).
+        k0: Error-dynamics gain on e [1/s²] (0.1 = ki/kd of the paper).
+        k1: Error-dynamics gain on ė [1/s] (0.5 = kp/kd of the paper).
         lambda1: Adaptation gain (10), per joint, >= 0.
         Q: Lyapunov weight, 2×2 symmetric positive definite (diag(400, 400)).
-        rho0: Fixed error bound ρ0 [V] (1; the spec sweeps 0.5, 1, 2, 5), per joint, >= 0.
+        rho0: Fixed error bound ρ0 [V] (1, the middle of the sweep 0.5, 1, 2, 5), per joint, >= 0.
         switching: ``"sign"`` (sign(γ)) or ``"saturation"`` (sat(γ/(p22·Φ))).
         boundary_layer: Φ [deg/s] of the saturation variant (1), per joint, > 0.
         reconstruction: ``"R-A"`` (default) or ``"R-B"`` (see the module docstring).
@@ -102,7 +100,7 @@ class FatZirkohiParams(ControllerParams):
 
 
 PAPER = FatZirkohiParams()
-"""Q = 400·I and the seed's λ1, ω, gains (as ``asmc_pid_fat``'s ``paper``)."""
+"""Q = 400·I and the paper's λ1, ω, gains (as ``asmc_pid_fat``'s ``paper``)."""
 
 SIM = FatZirkohiParams(k1=3.0, k0=3.6, Q=(10.0, 10.0), lambda1=4.7, rho0=0.05)
 """Tuned for the shipped arm together with ``asmc_pid_fat``'s ``sim`` (benchmarks/tune_presets.py).
@@ -120,34 +118,10 @@ preset, Q = I, 41.5). See ``asmc_pid_fat.SIM`` for the reasons and the procedure
 """
 
 
-@njit(cache=True)
-def _zirkohi_step(
-    e, e_dot, eta_d_ddot, phi, saturation, k0, k1, p12, p22, rho0, boundary, step_P, leak_P,
-    use_sign, full_feedback, advance_before, advance_after, anti_windup, P_hat, U, gamma, H_hat,
-):  # fmt: skip
-    """One sample of R-A / R-B for every joint (P_hat updated in place)."""
-    for i in range(e.shape[0]):
-        gamma[i] = p12[i] * e[i] + p22[i] * e_dot[i]
-        held = anti_windup and held_by_windup(gamma[i], saturation[i])
-        step = 0.0 if held else step_P[i] * gamma[i]
-        if advance_before:
-            adapt_column(P_hat, i, phi, step, leak_P[i])
-        H_hat[i] = 0.0
-        for k in range(phi.shape[0]):
-            H_hat[i] += phi[k] * P_hat[k, i]
-        if use_sign:
-            switch = np.sign(gamma[i])
-        else:
-            switch = min(max(gamma[i] / (p22[i] * boundary[i]), -1.0), 1.0)
-        U[i] = H_hat[i] + rho0[i] * switch
-        if full_feedback:
-            U[i] += eta_d_ddot[i] + k1[i] * e_dot[i] + k0[i] * e[i]
-        if advance_after:
-            adapt_column(P_hat, i, phi, step, leak_P[i])
-
-
-class FatZirkohi(ControllerBase):
+class FatZirkohi(CompiledLawController):
     """The reconstructed comparison method [17] (see the module docstring).
+
+    Its law is ``laws.FAT_ZIRKOHI``; :attr:`P_hat` is a view into the law's state array.
 
     Args:
         params: :class:`FatZirkohiParams`.
@@ -156,7 +130,6 @@ class FatZirkohi(ControllerBase):
 
     Attributes:
         P0: Lyapunov matrix P per joint, shape (n, 2, 2).
-        P_hat: Legendre coefficients, shape (m+1, n).
 
     Raises:
         ControllerError: Invalid parameters.
@@ -175,28 +148,34 @@ class FatZirkohi(ControllerBase):
         lambda1, sigma = p.joint_values("lambda1", n), p.joint_values("sigma", n)
         A = np.stack([np.array([[0.0, 1.0], [-self.k0[i], -self.k1[i]]]) for i in range(n)])
         self.P0 = stacked_p0(A, np.array(p.Q), self.name)
-        self._p12, self._p22 = self.P0[:, 0, 1].copy(), self.P0[:, 1, 1].copy()
-        self._step_P = Ts * lambda1
-        self._leak_P = 1.0 / (1.0 + Ts * lambda1 * sigma)
-        self._phi = np.empty(p.m + 1)
+        constants = {
+            "m": p.m,
+            "omega": p.omega,
+            "sign": p.switching == "sign",
+            "full_feedback": p.reconstruction == "R-A",
+            "backward": p.adaptation_step == "backward",
+            "anti_windup": p.anti_windup == "conditional",
+            "k0": self.k0,
+            "k1": self.k1,
+            "p12": self.P0[:, 0, 1],
+            "p22": self.P0[:, 1, 1],
+            "rho0": self.rho0,
+            "boundary_layer": self.boundary_layer,
+            "step_P": self.Ts * lambda1,
+            "leak_P": 1.0 / (1.0 + self.Ts * lambda1 * sigma),
+        }
+        state = FAT_STATE.pack(n, p.m, {"P_hat": 0.0})
+        self._law = CompiledLaw(FAT_ZIRKOHI, FAT_PARAMS.pack(n, p.m, constants), state)
+        self._P_hat = FAT_STATE.view(state, "P_hat", n, p.m)
         self.reset()
 
-    def _reset_states(self) -> None:
-        self.P_hat = np.zeros((self.params.m + 1, self.n))
+    @property
+    def P_hat(self) -> np.ndarray:
+        """Legendre coefficients p̂, shape (m+1, n), column i for joint i: a view."""
+        return self._P_hat
 
-    def _control(self, t, e, e_dot, eta_d_ddot, eta, eta_dot):
-        p = self.params
-        backward = p.adaptation_step == "backward"
-        phi = legendre.basis(legendre.sine_input(t, p.omega), p.m, out=self._phi)
-        U, gamma, H_hat = np.empty(self.n), np.empty(self.n), np.empty(self.n)
-        _zirkohi_step(
-            e, e_dot, eta_d_ddot, phi, self._saturation, self.k0, self.k1, self._p12, self._p22,
-            self.rho0, self.boundary_layer, self._step_P, self._leak_P,
-            p.switching == "sign", p.reconstruction == "R-A",
-            backward and not self._first_sample, not backward, p.anti_windup == "conditional",
-            self.P_hat, U, gamma, H_hat,
-        )  # fmt: skip
-        return U, Estimates(s=gamma, H_hat=H_hat, rho_hat=self.rho0.copy(), P_hat=self.P_hat.copy())
+    def _reset_states(self) -> None:
+        self._law.state[:] = 0.0
 
 
 register(FatZirkohi, {"paper": PAPER, "sim": SIM}, default_preset="paper")

@@ -8,8 +8,8 @@ record what kind of value a field holds:
   number per joint (its length is checked against the joint count n when a
   controller is built, by :meth:`ControllerParams.joint_values`);
 * :func:`scalar`, :func:`integer` — one number for all joints;
-* :func:`option` — one of a fixed set of names (each resolution of the spec that
-  is a choice is such an option);
+* :func:`option` — one of a fixed set of names (each departure from the paper
+  that is a choice is such an option, ``docs/controllers.md``);
 * :func:`weight_matrix` — a symmetric positive definite 2×2 matrix, given as a
   number q (q·I), two diagonal entries, or the full matrix.
 

@@ -31,7 +31,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from .base import NO_ESTIMATES, ControllerBase, register
+from .base import CompiledLawController, register
+from .laws import PID, PID_PARAMS, PID_STATE, CompiledLaw
 from .params import ControllerParams, PerJoint, option, per_joint
 
 
@@ -55,16 +56,13 @@ class PidParams(ControllerParams):
     anti_windup: str = option("conditional", ("conditional", "none"))
 
 
-class Pid(ControllerBase):
-    """Independent-joint PID (see the module docstring).
+class Pid(CompiledLawController):
+    """Independent-joint PID (see the module docstring); its law is ``laws.PID``.
 
     Args:
         params: :class:`PidParams`.
         n: Joint count.
         Ts: Sample period [s].
-
-    Attributes:
-        z: Integral of e [deg s], shape (n,).
     """
 
     name: ClassVar[str] = "pid"
@@ -74,19 +72,25 @@ class Pid(ControllerBase):
     def __init__(self, params: PidParams, n: int, Ts: float):
         super().__init__(params, n, Ts)
         self.kp, self.ki, self.kd = (params.joint_values(k, n) for k in ("kp", "ki", "kd"))
-        self._anti_windup = params.anti_windup == "conditional"
+        constants = {
+            "Ts": self.Ts,
+            "anti_windup": params.anti_windup == "conditional",
+            "kp": self.kp,
+            "ki": self.ki,
+            "kd": self.kd,
+        }
+        state = PID_STATE.pack(n, 0, {"z": 0.0})
+        self._law = CompiledLaw(PID, PID_PARAMS.pack(n, 0, constants), state)
+        self._z = PID_STATE.view(state, "z", n)
         self.reset()
 
-    def _reset_states(self) -> None:
-        self.z = np.zeros(self.n)
+    @property
+    def z(self) -> np.ndarray:
+        """Integral of e [deg s], shape (n,): a view into the law's state."""
+        return self._z
 
-    def _control(self, t, e, e_dot, eta_d_ddot, eta, eta_dot):
-        if not self._first_sample:
-            step = self.Ts * e
-            if self._anti_windup and self._saturation.any():
-                step[(self._saturation != 0.0) & (np.sign(e) == self._saturation)] = 0.0
-            self.z += step
-        return self.kp * e + self.ki * self.z + self.kd * e_dot, NO_ESTIMATES
+    def _reset_states(self) -> None:
+        self._law.state[:] = 0.0
 
 
 register(Pid, {"default": PidParams()}, default_preset="default")

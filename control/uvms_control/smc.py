@@ -24,9 +24,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-import numpy as np
-
-from .base import ControllerBase, Estimates, register
+from .base import CompiledLawController, register
+from .laws import SMC, SMC_PARAMS, SMC_STATE, CompiledLaw
 from .params import ControllerParams, PerJoint, option, per_joint
 
 
@@ -52,8 +51,8 @@ class SmcParams(ControllerParams):
     switching: str = option("boundary_layer", ("boundary_layer", "sign"))
 
 
-class Smc(ControllerBase):
-    """Conventional sliding-mode control (see the module docstring).
+class Smc(CompiledLawController):
+    """Conventional sliding-mode control (see the module docstring); its law is ``laws.SMC``.
 
     Args:
         params: :class:`SmcParams`.
@@ -69,13 +68,14 @@ class Smc(ControllerBase):
         super().__init__(params, n, Ts)
         self.Lambda, self.K = params.joint_values("Lambda", n), params.joint_values("K", n)
         self.k_switch, self.Phi = params.joint_values("k_switch", n), params.joint_values("Phi", n)
-        self._sign = params.switching == "sign"
-
-    def _control(self, t, e, e_dot, eta_d_ddot, eta, eta_dot):
-        s = e_dot + self.Lambda * e
-        switch = np.sign(s) if self._sign else np.minimum(np.maximum(s / self.Phi, -1.0), 1.0)
-        U = eta_d_ddot + self.Lambda * e_dot + self.K * s + self.k_switch * switch
-        return U, Estimates(s=s)
+        constants = {
+            "sign": params.switching == "sign",
+            "Lambda": self.Lambda,
+            "K": self.K,
+            "k_switch": self.k_switch,
+            "Phi": self.Phi,
+        }
+        self._law = CompiledLaw(SMC, SMC_PARAMS.pack(n, 0, constants), SMC_STATE.pack(n, 0, {}))
 
 
 register(Smc, {"default": SmcParams()}, default_preset="default")
