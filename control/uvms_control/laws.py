@@ -33,10 +33,13 @@ FAT_PARAMS       scalars m, omega [rad/s], sign, full_feedback (R-A), backward,
 FAT_STATE        block P_hat
 ===============  =========================================================================
 
-One compiled signature: :func:`law_step` is compiled (and cached on disk) once per
-process for int64 ``code`` and ``n``, float64 ``t``, bool ``first`` and 1-D C-contiguous
-float64 arrays. Callers pass exactly these types (another type compiles a second
-specialisation); the controllers' per-sample path does.
+One compiled signature: :func:`law_step` is compiled once, for int64 ``code`` and ``n``,
+float64 ``t``, bool ``first`` and 1-D C-contiguous float64 arrays, and cached on disk;
+later processes load it. Callers pass exactly these types, and a compiled caller passes
+variables, not literal constants (numba compiles a further specialisation for another
+type or for a literal argument); the controllers' per-sample path does. Numba checks only
+this file when it reuses the cache: after editing ``uvms_dyn.legendre.basis_into``, which
+the laws call, delete the cached ``laws.*.nbi``/``.nbc`` files in ``__pycache__``.
 """
 
 from __future__ import annotations
