@@ -21,8 +21,9 @@ scenario defaults, plant step 1.25 ms, control period 10 ms, no sensor noise):
   method gets k1 = kp/kd, k0 = ki/kd), Q = q·I, and λ1 = g/p22, with g the adaptation gain on
   the velocity error in γ = p12·e + p22·ė (it sets the adaptation loop's crossover; the
   comparison method depends on q and λ1 only through g). ω = 0.2 rad/s and m = 4 stay at the
-  paper/spec values. Both robust terms are off in this stage (proposed: λ2 = 0, so ρ̂ = 0;
-  comparison: ρ0 = 0), so it compares the methods' common part. Grid: c ∈ {1 (paper), 3, 6, 12},
+  paper's ω and our m = 4 (docs/controllers.md, departure 16). Both robust terms are off in
+  this stage (proposed: λ2 = 0, so ρ̂ = 0; comparison: ρ0 = 0), so it compares the methods'
+  common part. Grid: c ∈ {1 (paper), 3, 6, 12},
   q ∈ {1, 10, 100}, g ∈ {3, 10, 30}; the optimum is interior in each (a first, wider run also
   had q = 0.1 and g = 1 worse everywhere).
 * Stage 2, each method's bound parameters on the stage-1 winner, the same procedure and budget

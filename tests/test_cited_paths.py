@@ -11,7 +11,7 @@ What counts as a cited path (checked: it must exist):
   first segment is a top-level folder of the repository (:data:`REPO_FOLDERS`), resolved from
   the repository root: ``uvms_dyn/plant/hydro.py``, ``docs/model.md``, ``scenarios/`` (a
   trailing ``/`` asks for a folder). A pytest node id is cut at ``::``
-  (``tests/plant/test_model.py::test_x`` cites the file). ``*`` is a glob and ``<name>`` a
+  (``tests/plant/test_arm.py::test_x`` cites the file). ``*`` is a glob and ``<name>`` a
   placeholder: either must match at least one existing path;
 * the target of a relative Markdown link ``[text](target)`` in a ``.md`` file, resolved from
   that file's folder;

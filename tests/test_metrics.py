@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from types import SimpleNamespace
-
 import control
 import numpy as np
 import pytest
@@ -456,17 +454,16 @@ def test_run_metrics_adds_the_event_lags_beside_the_unchanged_keys():
     t = np.arange(0.0, 300.0 + 0.005, 0.01)
     eta, eta_des = delayed(t, 3.0), eq32(t)
     n = eta.shape[1]
-    reference = SimpleNamespace(period=PERIOD, offset=OFFSET)
-    scenario = SimpleNamespace(
-        kind="sine", arm=SimpleNamespace(controlled=("a", "b", "c", "d")),
-        simulation=SimpleNamespace(control_period=0.01),
-        metrics=SimpleNamespace(window=(100.0, 300.0)), reference=reference,
+    run = metrics.RunDefinition(
+        kind="sine", joints=("a", "b", "c", "d"), control_period=0.01, window=(100.0, 300.0),
+        steady_window=5.0, period=PERIOD, offset=OFFSET,
     )  # fmt: skip
     arrays = {
-        "t": t, "eta": eta, "eta_des": eta_des, "eta_ddot": np.zeros((t.size, n)),
+        "t": t, "eta": eta, "eta_measured": eta, "eta_des": eta_des,
+        "eta_ddot": np.zeros((t.size, n)),
         "U": np.sin(t)[:, None] * np.ones(n), "H_hat": np.full((t.size, n), np.nan),
     }  # fmt: skip
-    out = metrics.run_metrics(scenario, arrays)
+    out = metrics.run_metrics(run, arrays)
     window = (t >= 100.0 - 1e-9) & (t <= 300.0 + 1e-9)
     error = eta_des[window] - eta[window]
     np.testing.assert_allclose(out["mate_deg"], metrics.mate(error), rtol=0, atol=0)

@@ -7,7 +7,7 @@ an installed wheel. A checkout on ``PYTHONPATH``, an editable install and a
 wheel therefore all find the files the same way, as paths inside the package
 (real files on disk, which Pinocchio and the TOML reader open by name).
 
-Shipping another folder ``X/`` is one symlink, ``uvms_dyn/data/X -> ../../X``;
+Shipping another top-level folder is one symlink beside the others in ``uvms_dyn/data/``;
 the wheel picks it up through ``pyproject.toml``'s package-data glob, and its
 path here is ``(DATA_DIR / "X").resolve()``.
 """

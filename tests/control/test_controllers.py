@@ -62,7 +62,7 @@ OMEGA = 0.2
 
 UNIT_GAIN = {"Q": 1.0}
 """The paper's values with Q = I (the first ``sim`` preset): the FAT gains chosen for the unit-gain
-model U = η̈ + H (spec §1.4), on which the 1-DOF convergence checks were measured. The ``sim``
+model U = η̈ + H (eq. 4), on which the 1-DOF convergence checks were measured. The ``sim``
 presets are now tuned for the shipped arm (benchmarks/tune_presets.py); see
 test_sim_presets_are_stable_on_the_unit_gain_plant."""
 
@@ -134,13 +134,15 @@ def test_p0_of_the_paper_gains_solves_the_lyapunov_equation():
         np.testing.assert_allclose(A.T @ P0 + P0 @ A, -Q, atol=1e-9)
         assert np.all(np.linalg.eigvalsh(P0) > 0)
         np.testing.assert_allclose(P0, closed_form_p0(0.1, 0.5, 400, 400), rtol=1e-12)
-    np.testing.assert_allclose(c.P0[0], [[1440, 2000], [2000, 4400]], rtol=1e-12)  # spec §1.2
+    # the P0 of the paper's gains in docs/controllers.md
+    np.testing.assert_allclose(c.P0[0], [[1440, 2000], [2000, 4400]], rtol=1e-12)
 
 
 def test_p0_of_the_paper_order_variant():
     c = uc.make_controller("asmc_pid_fat", 1, 1e-3, "paper", a_matrix="paper_order")
     np.testing.assert_allclose(c.P0[0], closed_form_p0(0.5, 0.1, 400, 400), rtol=1e-12)
-    np.testing.assert_allclose(c.P0[0], [[3040, 400], [400, 6000]], rtol=1e-12)  # spec issue 12
+    # docs/controllers.md, departure 7 (paper_order)
+    np.testing.assert_allclose(c.P0[0], [[3040, 400], [400, 6000]], rtol=1e-12)
 
 
 def test_p0_per_joint_gains_and_full_Q():
@@ -223,7 +225,7 @@ def test_controller_with_sign_reproduces_eq14():
 
 
 class WrittenOutAsmc:
-    """An independent numpy implementation of spec §1.3, backward step, no saturation."""
+    """An independent numpy version of the law (docs/controllers.md), backward, unsaturated."""
 
     def __init__(self, g, n, Ts):
         self.g, self.Ts = g, Ts
@@ -364,7 +366,8 @@ def test_rho_hat_stays_in_its_projection_interval(unit_gain_run):
     c, log = unit_gain_run
     assert log["rho_hat"].min() >= 0.0
     assert log["rho_hat"].max() <= c.rho_max[0]
-    assert log["rho_hat"].max() == c.rho_max[0]  # the projection was active (spec issue 18)
+    # the projection was active (docs/controllers.md, departure 14)
+    assert log["rho_hat"].max() == c.rho_max[0]
 
 
 def test_lyapunov_function_of_eq21(unit_gain_run, capsys):

@@ -10,7 +10,6 @@ from uvms_dyn.errors import SimulationDiverged, SimulationInterrupted
 from uvms_dyn.experiment.loop import simulate
 from uvms_dyn.experiment.record import load_run, write_run
 from uvms_dyn.experiment.scenario import load_scenario, with_duration
-from uvms_dyn.plant.dynamics import ActuatedPlant
 
 SHIPPED = sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
 CONTROLLERS = ["asmc_pid_fat", "fat_zirkohi", "pid", "smc", "computed_torque"]
@@ -116,19 +115,16 @@ def test_limit_divergence_names_the_joint():
     assert info.value.record.samples >= 1
 
 
-def test_non_finite_state_is_caught(monkeypatch):
-    original = ActuatedPlant.derivative
-
-    def poisoned(self, t, y, command):
-        out = original(self, t, y, command)
-        return out * np.nan if t > 0.3 else out
-
-    monkeypatch.setattr(ActuatedPlant, "derivative", poisoned)
+def test_non_finite_state_is_caught():
+    """RK4 at 100 ms, far beyond the stability limit of the valve damping: the state blows up."""
+    unstable = ['simulation.integrator="rk4"', "simulation.plant_step=0.1"]
+    limits_off = "simulation.divergence_margin=1e300"
+    scenario = short("paper_step1", 4.0, [*unstable, "simulation.control_period=0.1", limits_off])
     with pytest.raises(SimulationDiverged, match="non-finite state") as info:
-        simulate(short("paper_step1"), "pid", progress=False)
+        simulate(scenario, "pid", progress=False)
     record = info.value.record
+    assert 1 < record.samples < 41
     assert np.all(np.isfinite(record.q))  # the partial record holds the finite samples only
-    assert record.t[-1] == pytest.approx(0.3, abs=0.011)
 
 
 def test_observer_sees_every_sample():
@@ -167,10 +163,11 @@ def test_ctrl_c_keeps_the_partial_record(tmp_path):
             raise KeyboardInterrupt
 
     scenario = short("paper_step1", 2.0)
-    with pytest.raises(SimulationInterrupted, match=r"stopped by Ctrl-C at t = 0\.500 s") as info:
+    with pytest.raises(SimulationInterrupted, match=r"stopped by Ctrl-C at t = 0\.\d+ s") as info:
         simulate(scenario, "pid", observer=press_ctrl_c_at_half_a_second, progress=False)
     record = info.value.record
     assert not record.diverged and record.status.startswith("interrupted: ")
-    assert record.t[-1] == pytest.approx(0.5) and np.all(np.isfinite(record.eta))
+    # every sample computed is kept: at least up to the observed one, at most a chunk more
+    assert 0.5 - 1e-9 <= record.t[-1] <= 0.5 + 0.1 + 1e-9 and np.all(np.isfinite(record.eta))
     saved = load_run(write_run(record, tmp_path / "partial").path)
     assert saved.status == record.status and saved.samples == record.samples

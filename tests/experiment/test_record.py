@@ -32,6 +32,8 @@ def synthetic_record(samples=50, seed=3, diverged=False):
         q_des=block(nv),
         eta=block(n),
         eta_dot=block(n),
+        eta_measured=block(n),
+        eta_dot_measured=block(n),
         eta_ddot=eta_ddot,
         eta_des=block(n),
         eta_des_dot=block(n),
@@ -78,6 +80,7 @@ def test_npz_loads_without_pickle_and_index_is_small(tmp_path):
         assert bool(stored["diverged"])
     index = json.loads((tmp_path / "run" / "run.json").read_text())
     assert index == {
+        "format_version": 2,
         "controller": "pid",
         "scenario": "synthetic",
         "arm_urdf": "/x/arm.urdf",
@@ -148,3 +151,20 @@ def test_load_errors(tmp_path, damage, message):
     damage(run)
     with pytest.raises(RunRecordError, match=message):
         load_run(run)
+
+
+def test_a_version_1_run_directory_is_read_and_a_newer_one_refused(tmp_path):
+    """Version 1 had no measured angles: the true ones stand in when the sensor was off."""
+    path = write_run(synthetic_record(), tmp_path / "run").path
+    index = json.loads((path / "run.json").read_text())
+    with np.load(path / "trajectory.npz", allow_pickle=False) as stored:
+        arrays = {name: stored[name] for name in stored.files}
+    del index["format_version"], arrays["eta_measured"], arrays["eta_dot_measured"]
+    (path / "run.json").write_text(json.dumps(index))
+    np.savez(path / "trajectory.npz", **arrays)
+    old = load_run(path)
+    np.testing.assert_array_equal(old.eta_measured, old.eta)
+    np.testing.assert_array_equal(old.eta_dot_measured, old.eta_dot)
+    (path / "run.json").write_text(json.dumps({**index, "format_version": 3}))
+    with pytest.raises(RunRecordError, match=r"run\.json: format_version 3; this uvms-dyn reads"):
+        load_run(path)

@@ -58,7 +58,7 @@ def test_kernel_kinematics_match_pinocchio(name):
 
 @pytest.mark.parametrize("name", ARM_NAMES)
 def test_plant_matches_rnea_reference_with_current(name):
-    """T2 and the whole model against the rnea-with-fext reference (tests/support/reference_plant.py; H-frame wrenches)."""
+    """T2 and the whole model against the rnea-with-fext reference (H-frame wrenches)."""
     plant = plant_with_current(name)
     arm = plant.arm
     reference = ReferencePlant(arm, plant.water.density, plant.water.gravity)

@@ -156,6 +156,8 @@ class RunLog(NamedTuple):
         q_des: [rad], (N, nv).
         eta: [deg], (N, n).
         eta_dot: [deg/s], (N, n).
+        eta_measured: [deg], (N, n).
+        eta_dot_measured: [deg/s], (N, n).
         eta_ddot: [deg/s²], (N, n).
         eta_des: [deg], (N, n).
         eta_des_dot: [deg/s], (N, n).
@@ -174,6 +176,8 @@ class RunLog(NamedTuple):
     q_des: np.ndarray
     eta: np.ndarray
     eta_dot: np.ndarray
+    eta_measured: np.ndarray
+    eta_dot_measured: np.ndarray
     eta_ddot: np.ndarray
     eta_des: np.ndarray
     eta_des_dot: np.ndarray
@@ -292,6 +296,8 @@ def apply(tables, c, state, m, log, k, t, u, saturation, s, H_hat, rho_hat, curr
         log.q_des[k, j] = np.radians(c.signs[j] * (m.reference[0, i] - c.offsets[j]))
         log.eta[k, i] = m.eta[j]
         log.eta_dot[k, i] = m.eta_dot[j]
+        log.eta_measured[k, i] = m.measured[i]
+        log.eta_dot_measured[k, i] = m.measured_dot[i]
         log.eta_des[k, i] = m.reference[0, i]
         log.eta_des_dot[k, i] = m.reference[1, i]
         log.eta_des_ddot[k, i] = m.reference[2, i]

@@ -149,7 +149,7 @@ class _Run:
         self.log = kernel.RunLog(
             np.empty(samples),
             *(np.empty((samples, nv)) for _ in range(4)),
-            *(np.full((samples, n), np.nan) for _ in range(11)),
+            *(np.full((samples, n), np.nan) for _ in range(13)),
         )
         self.count = 0
         self.nan = np.full(n, np.nan)
@@ -334,7 +334,8 @@ def simulate(
             k = stop
     except KeyboardInterrupt:
         interrupted = True
-        failure = f"stopped by Ctrl-C at t = {run.count * period:.3f} s; {run.count} samples kept"
+        kept = max(run.count - 1, 0) * period
+        failure = f"stopped by Ctrl-C at t = {kept:.3f} s; {run.count} samples kept"
     finally:
         bar.close()
     record = _finish(scenario, controller, ctrl, run.arrays(), failure, command, interrupted)
@@ -356,7 +357,7 @@ def _finish(
 ) -> RunRecord:
     metrics: dict[str, Any] = {}
     if failure is None:
-        metrics = run_metrics(scenario, arrays)
+        metrics = run_metrics(scenario.run_definition(), arrays)
     return RunRecord(
         joint_names=np.array(scenario.arm.model.joint_names),
         controlled_joints=np.array(scenario.arm.controlled),

@@ -41,8 +41,10 @@ ARRAY_FIELDS: dict[str, tuple[str, str]] = {
     "q_dot": ("(N, nv)", "rad/s"),
     "q_ddot": ("(N, nv)", "rad/s^2, exact plant acceleration of every joint"),
     "q_des": ("(N, nv)", "rad (held joints at their hold angle)"),
-    "eta": ("(N, n)", "deg"),
-    "eta_dot": ("(N, n)", "deg/s"),
+    "eta": ("(N, n)", "deg, true"),
+    "eta_dot": ("(N, n)", "deg/s, true"),
+    "eta_measured": ("(N, n)", "deg, what the controller measured (sensor noise, quantisation)"),
+    "eta_dot_measured": ("(N, n)", "deg/s, what the controller measured"),
     "eta_ddot": ("(N, n)", "deg/s^2, exact plant acceleration"),
     "eta_des": ("(N, n)", "deg"),
     "eta_des_dot": ("(N, n)", "deg/s"),
@@ -59,6 +61,10 @@ ARRAY_FIELDS: dict[str, tuple[str, str]] = {
 _N_BY_NV = ("q", "q_dot", "q_ddot", "q_des")
 _N_BY_N = tuple(name for name, (shape, _) in ARRAY_FIELDS.items() if shape == "(N, n)")
 FILES = ("trajectory.npz", "metrics.json", "scenario.toml", "run.json")
+FORMAT_VERSION = 2
+"""Version of the run directory's format, in ``run.json``. 2 added ``eta_measured`` and
+``eta_dot_measured``; :func:`load_run` reads version 1 too (see there)."""
+_MEASURED = ("eta_measured", "eta_dot_measured")
 
 
 @dataclass(frozen=True)
@@ -75,6 +81,8 @@ class RunRecord:
         q_des: Desired configuration [rad], shape (N, nv).
         eta: Paper angles η [deg], shape (N, n).
         eta_dot: η̇ [deg/s], shape (N, n).
+        eta_measured: The measured η [deg] the controller saw, shape (N, n).
+        eta_dot_measured: The measured η̇ [deg/s], shape (N, n).
         eta_ddot: Exact plant acceleration η̈ [deg/s²], shape (N, n).
         eta_des: η_d [deg], shape (N, n).
         eta_des_dot: η̇_d [deg/s], shape (N, n).
@@ -104,6 +112,8 @@ class RunRecord:
     q_des: np.ndarray
     eta: np.ndarray
     eta_dot: np.ndarray
+    eta_measured: np.ndarray
+    eta_dot_measured: np.ndarray
     eta_ddot: np.ndarray
     eta_des: np.ndarray
     eta_des_dot: np.ndarray
@@ -147,6 +157,7 @@ class RunRecord:
         """The small ``run.json`` index."""
         arm = self.scenario.get("arm", {})
         return {
+            "format_version": FORMAT_VERSION,
             "controller": self.controller,
             "scenario": self.scenario_name,
             "arm_urdf": str(arm.get("urdf", "")),
@@ -227,18 +238,26 @@ def load_run(path: str | Path) -> RunRecord:
             arrays = {name: stored[name] for name in stored.files}
     except (OSError, ValueError) as exc:
         raise RunRecordError(f"{directory / 'trajectory.npz'}: unreadable: {exc}") from None
-    absent = [name for name in ARRAY_FIELDS if name not in arrays]
-    if absent:
-        raise RunRecordError(f"{directory / 'trajectory.npz'}: missing arrays {absent}")
-    _check_shapes(directory / "trajectory.npz", arrays)
     try:
         metrics_data = json.loads((directory / "metrics.json").read_text())
         index = json.loads((directory / "run.json").read_text())
         scenario = tomllib.loads((directory / "scenario.toml").read_text())
     except (json.JSONDecodeError, tomllib.TOMLDecodeError, OSError) as exc:
         raise RunRecordError(f"{directory}: unreadable metadata: {exc}") from None
-    if "controller" not in index:
+    if not isinstance(index, dict) or "controller" not in index:
         raise RunRecordError(f"{directory / 'run.json'}: missing field 'controller'")
+    version = index.get("format_version", 1)
+    if version not in (1, FORMAT_VERSION):
+        raise RunRecordError(
+            f"{directory / 'run.json'}: format_version {version!r}; this uvms-dyn reads "
+            f"versions 1 and {FORMAT_VERSION} (a newer uvms-dyn wrote it?)"
+        )
+    if version == 1:
+        _measured_of_version_1(arrays, scenario)
+    absent = [name for name in ARRAY_FIELDS if name not in arrays]
+    if absent:
+        raise RunRecordError(f"{directory / 'trajectory.npz'}: missing arrays {absent}")
+    _check_shapes(directory / "trajectory.npz", arrays)
     provenance_data = scenario.pop("provenance", {})
     values: dict[str, Any] = {name: arrays[name] for name in ARRAY_FIELDS}
     values["joint_names"] = arrays["joint_names"].astype(str)
@@ -253,6 +272,20 @@ def load_run(path: str | Path) -> RunRecord:
         metrics=metrics_data,
         path=directory,
     )
+
+
+def _measured_of_version_1(arrays: dict[str, np.ndarray], scenario: Mapping[str, Any]) -> None:
+    """Version 1 recorded no measured angles: they equal the true ones if the sensor was off.
+
+    With sensor noise or quantisation the measurements are lost, and NaN marks them.
+    """
+    sensor = scenario.get("sensor", {})
+    off = isinstance(sensor, Mapping) and all(
+        sensor.get(key, 0.0) == 0.0 for key in ("noise", "rate_noise", "quantisation")
+    )
+    for measured, true in zip(_MEASURED, ("eta", "eta_dot"), strict=True):
+        if measured not in arrays and true in arrays:
+            arrays[measured] = arrays[true] if off else np.full_like(arrays[true], np.nan)
 
 
 def _check_shapes(file: Path, arrays: Mapping[str, np.ndarray]) -> None:

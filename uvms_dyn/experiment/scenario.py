@@ -46,6 +46,7 @@ from uvms_dyn.experiment.sections import (
     WaterSection,
 )
 from uvms_dyn.experiment.tomlio import Sources, Table
+from uvms_dyn.metrics import RunDefinition
 
 KINDS = tuple(REFERENCES)
 """The scenario kinds: the reference each names."""
@@ -187,6 +188,24 @@ class Scenario(Section):
     def n(self) -> int:
         """Number of controlled joints."""
         return len(self.arm.controlled)
+
+    def run_definition(self) -> RunDefinition:
+        """What the paper metrics of a run of this scenario need besides its arrays."""
+        reference = self.reference
+        step = isinstance(reference, StepReference)
+        sensor = self.sensor
+        return RunDefinition(
+            kind=self.kind,
+            joints=tuple(self.arm.controlled),
+            control_period=self.simulation.control_period,
+            window=tuple(self.metrics.window),
+            steady_window=self.metrics.steady_window,
+            initial=reference.initial if step else None,
+            target=reference.target if step else None,
+            period=None if step else reference.period,
+            offset=None if step else reference.offset,
+            sensor=sensor.noise > 0.0 or sensor.rate_noise > 0.0 or sensor.quantisation > 0.0,
+        )
 
     def controller_names(self, requested: Sequence[str] = ()) -> tuple[str, ...]:
         """The controllers to run: those requested (``-c NAME``), else the scenario's.
