@@ -1,16 +1,24 @@
-"""Convergence study: how the paper metrics move when the plant step or controller period halves.
+"""Convergence study: how the paper metrics move with the plant step, the integrator and T_s.
 
-For each (plant step Δt, controller period T_s) in the grid, run the step-1 and the sinusoid
-scenarios with each method of ``uvms reproduce`` (but the oracle) and compare every paper metric
-with the run at half Δt (same T_s) and at half T_s (same Δt). The relative change
-|m' − m| / max(|m'|, floor) is reported per metric (max over joints); ``floor`` (0.01 deg,
-0.01 s, 0.01 V) keeps metrics that are ~0 (e.g. a zero overshoot) from showing huge relative
-changes. SDDCV is a per-sample difference and scales with T_s by definition, so the study
-compares its rate form std(ΔU/T_s) [V/s] instead.
+Two studies:
 
-Usage (a few minutes on one core):
+* ``halving`` (default): for each (plant step Δt, controller period T_s) in the grid, run the
+  step-1 and the sinusoid scenarios with each method of ``uvms reproduce`` (but the oracle) and
+  compare every paper metric with the run at half Δt (same T_s) and at half T_s (same Δt);
+* ``--against-reference``: every method of ``uvms reproduce`` (the oracle too) on the paper's
+  three experiments at their full durations, each candidate integrator and step
+  (``--candidate rosenbrock 0.005``, repeatable) against a fine reference, RK4 at a quarter of
+  1.25 ms (0.3125 ms), at the default T_s.
+
+The relative change |m' − m| / max(|m'|, floor) is reported per metric (max over joints);
+``floor`` (0.01 deg, 0.01 s, 0.01 V) keeps metrics that are ~0 (e.g. a zero overshoot) from
+showing huge relative changes. SDDCV is a per-sample difference and scales with T_s by
+definition, so the study compares its rate form std(ΔU/T_s) [V/s] instead.
+
+Usage (minutes on one core):
 
     python benchmarks/convergence_study.py [--base 0.00125 0.01] [--out convergence.json]
+    python benchmarks/convergence_study.py --against-reference --candidate rosenbrock 0.005
 """
 
 from __future__ import annotations
@@ -31,14 +39,19 @@ METRICS = {
     "sine": ("mate_deg", "sde_deg", "lag_time_s", "voltage_sd_V", "sddcv_rate_V_per_s"),
 }
 FLOOR = 0.01
+REFERENCE = ("rk4", 0.0003125)
+"""The fine reference of ``--against-reference``: RK4 at a quarter of 1.25 ms."""
 
 
-def run(name, duration, window, plant_step, control_period, method):
+def run(name, duration, window, plant_step, control_period, method, integrator=None):
     overrides = [
         f"simulation.plant_step={plant_step}",
         f"simulation.control_period={control_period}",
-        f"simulation.duration={duration}",
     ]
+    if duration is not None:
+        overrides.append(f"simulation.duration={duration}")
+    if integrator is not None:
+        overrides.append(f'simulation.integrator="{integrator}"')
     if window is not None:
         overrides.append(f"metrics.window={window}")
     scenario = load_scenario(name, overrides)
@@ -55,8 +68,45 @@ def change(a, b):
     return float(np.max(np.abs(b - a) / np.maximum(np.abs(b), FLOOR)))
 
 
+def against_reference(candidates, methods, out):
+    """Every method on the paper's experiments: each candidate against the fine reference."""
+    results = []
+    for name, kind in (("paper_step1", "step"), ("paper_step2", "step"), ("paper_sine", "sine")):
+        period = load_scenario(name).simulation.control_period
+        for method in methods:
+            reference, _ = run(name, None, None, REFERENCE[1], period, method, REFERENCE[0])
+            for integrator, step in candidates:
+                metrics, wall = run(name, None, None, step, period, method, integrator)
+                row = {"scenario": name, "method": method.label, "integrator": integrator,
+                       "plant_step": step, "wall_s": wall}  # fmt: skip
+                if "diverged" in reference or "diverged" in metrics:
+                    row["change"] = "diverged"
+                else:
+                    row["change"] = {k: change(reference[k], metrics[k]) for k in METRICS[kind]}
+                results.append(row)
+                print(json.dumps(row), flush=True)
+    with open(out, "w") as stream:
+        json.dump(results, stream, indent=1)
+    print()
+    print(f"{'scenario':<12}{'method':<20}{'integrator':<12}{'dt ms':>7}  largest change vs RK4 "
+          f"{REFERENCE[1] * 1e3:g} ms")  # fmt: skip
+    for row in results:
+        value = row["change"]
+        if isinstance(value, str):
+            cell = value
+        else:
+            key = max(value, key=value.get)
+            cell = f"{100 * value[key]:8.4f} % {key}"
+        print(f"{row['scenario']:<12}{row['method']:<20}{row['integrator']:<12}"
+              f"{1000 * row['plant_step']:>7g}  {cell}")  # fmt: skip
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--against-reference", action="store_true",
+                        help="candidates against RK4 at 0.3125 ms on the paper's experiments")
+    parser.add_argument("--candidate", nargs=2, action="append", metavar=("INTEGRATOR", "DT"),
+                        help="an integrator and plant step [s] (with --against-reference)")
     parser.add_argument("--step-duration", type=float, default=20.0)
     parser.add_argument("--sine-duration", type=float, default=150.0)
     parser.add_argument(
@@ -75,6 +125,11 @@ def main():
     )
     parser.add_argument("--out", default="convergence.json")
     args = parser.parse_args()
+    if args.against_reference:
+        candidates = [(name, float(step)) for name, step in args.candidate or []]
+        chosen = [m for m in METHODS if not args.methods or m.label in args.methods]
+        against_reference(candidates or [("rosenbrock", 0.005)], chosen, args.out)
+        return
     bases = args.base or [(0.00125, 0.01)]
     methods = [m for m in METHODS if m.controller != "computed_torque"]
     if args.methods:
