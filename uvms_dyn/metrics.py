@@ -35,7 +35,6 @@ from collections.abc import Mapping
 from typing import Any, NamedTuple
 
 import numpy as np
-from scipy import signal
 
 from uvms_dyn.errors import InputError
 from uvms_dyn.validate import positive
@@ -259,8 +258,7 @@ def lag_time_xcorr(t: object, eta: object, eta_des: object, period: float) -> np
         # Centring on the window means first keeps the sums below well conditioned.
         x = desired[:, joint] - desired[:, joint].mean()
         y = actual[:, joint] - actual[:, joint].mean()
-        # full[size − 1 + k] = Σ_i x[i]·y[i + k]
-        cross = signal.correlate(y, x, mode="full", method="fft")[size - 1 + shifts]
+        cross = _correlation(x, y, shifts)
         x_sum = np.concatenate([[0.0], np.cumsum(x)])[size - shifts]  # Σ x[0 : N−k]
         x_square = np.concatenate([[0.0], np.cumsum(x * x)])[size - shifts]
         y_sum = np.sum(y) - np.concatenate([[0.0], np.cumsum(y)])[shifts]  # Σ y[k : N]
@@ -417,7 +415,49 @@ def smoothed_rate(t: object, y: object, smoothing: float = REVERSAL_SMOOTHING) -
             f"smoothing: a window of {smoothing:g} s ({length} samples) is longer than the "
             f"signal ({times.size} samples)"
         )
-    return signal.savgol_filter(values, length, 2, deriv=1, delta=dt, axis=0, mode="interp")
+    return _savitzky_golay_slope(values, length, dt)
+
+
+# The two numerical kernels below stand in for scipy.signal.correlate and
+# scipy.signal.savgol_filter (tests hold them to those): importing scipy.signal costs ~0.9 s,
+# most of the start-up of a short `uvms run`.
+
+
+def _correlation(x: np.ndarray, y: np.ndarray, shifts: np.ndarray) -> np.ndarray:
+    """Σ_i x[i]·y[i + k] for each shift k of ``shifts`` (>= 0), by FFT; x, y shape (N,)."""
+    length = 1 << int(2 * x.size - 1).bit_length()
+    spectrum = np.fft.rfft(y, length) * np.conj(np.fft.rfft(x, length))
+    return np.fft.irfft(spectrum, length)[shifts]
+
+
+def _savitzky_golay_slope(values: np.ndarray, length: int, dt: float) -> np.ndarray:
+    """Slope of a least-squares quadratic over a centred window of ``length`` (odd) samples.
+
+    At the centre of a symmetric window the quadratic's slope is the linear fit's,
+    Σ_j j·y_{k+j} / (dt Σ_j j²); the first and last half-windows take the slope of the
+    quadratic fitted to the first and last full window.
+
+    Args:
+        values: Signal, shape (N,) or (N, n).
+        length: Odd window length >= 3, at most N.
+        dt: Sample period [s].
+
+    Returns:
+        The slopes [unit per s], the shape of ``values``.
+    """
+    half = length // 2
+    offsets = np.arange(-half, half + 1, dtype=float)
+    flat = values.reshape(values.shape[0], -1)
+    slope = np.empty_like(flat)
+    weights = offsets / (dt * float(np.sum(offsets * offsets)))
+    for column in range(flat.shape[1]):
+        slope[half : flat.shape[0] - half, column] = np.correlate(flat[:, column], weights, "valid")
+    design = np.vander(offsets, 3, increasing=True)  # fit y = c0 + c1 j + c2 j²
+    for window, rows in ((flat[:length], slice(0, half)), (flat[-length:], slice(-half, None))):
+        c = np.linalg.lstsq(design, window, rcond=None)[0]
+        at = offsets[:half] if rows.start == 0 else offsets[-half:]
+        slope[rows] = (c[1][None, :] + 2.0 * c[2][None, :] * at[:, None]) / dt
+    return slope.reshape(values.shape)
 
 
 def _turns(values: np.ndarray, band: float) -> tuple[np.ndarray, np.ndarray]:

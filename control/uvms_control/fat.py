@@ -2,7 +2,7 @@
 
 P0 solves AᵀP0 + P0·A = −Q for the error dynamics Ė = A·E + B·w with
 E = [e, ė]ᵀ and B = [0, 1]ᵀ (eq. 17); it is computed per joint with
-``scipy.linalg.solve_continuous_lyapunov`` and accepted only when A is Hurwitz
+as a 4×4 linear system (its Kronecker form) and accepted only when A is Hurwitz
 and P0 is positive definite. The term γ = BᵀP0·E = p12·e + p22·ė is what the
 paper writes as (P0B)ᵀE.
 
@@ -19,7 +19,6 @@ the compiled laws.
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import solve_continuous_lyapunov
 
 from uvms_dyn.errors import ControllerError
 
@@ -51,7 +50,12 @@ def lyapunov_p0(A: np.ndarray, Q: np.ndarray, where: str) -> np.ndarray:
             f"{where}: A = {A.tolist()} is not Hurwitz (eigenvalues {shown}), so "
             f"AᵀP0 + P0·A = −Q has no positive definite solution P0"
         )
-    P0 = solve_continuous_lyapunov(A.T, -np.asarray(Q, dtype=float))
+    # vec(AᵀP + PA) = (I ⊗ Aᵀ + Aᵀ ⊗ I) vec(P): a 4×4 linear system (scipy.linalg's solver
+    # would cost ~0.26 s of import at every start-up for this 2×2 equation)
+    identity = np.eye(2)
+    operator = np.kron(identity, A.T) + np.kron(A.T, identity)
+    vector = np.linalg.solve(operator, -np.asarray(Q, dtype=float).reshape(4, order="F"))
+    P0 = vector.reshape(2, 2, order="F")
     P0 = 0.5 * (P0 + P0.T)
     if np.min(np.linalg.eigvalsh(P0)) <= 0.0:
         raise ControllerError(

@@ -11,15 +11,13 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from uvms_dyn.analysis.bounds import DEFAULT_OMEGAS, analyse
-from uvms_dyn.analysis.output import write_bounds
-from uvms_dyn.analysis.summary import summary_text
 from uvms_dyn.cli.common import add_scenario_arguments, scenario_of
 from uvms_dyn.errors import InputError, RunRecordError, SimulationDiverged
-from uvms_dyn.experiment.loop import simulate
-from uvms_dyn.experiment.record import RunRecord, load_run
+
+if TYPE_CHECKING:  # for the annotation only: the analysis is imported when the command runs
+    from uvms_dyn.experiment.record import RunRecord
 
 
 def add_parser(commands: Any) -> None:
@@ -46,6 +44,10 @@ def add_parser(commands: Any) -> None:
 
 def execute(args: argparse.Namespace) -> int:
     """Analyse the run, write the folder, print the summary."""
+    from uvms_dyn.analysis.bounds import DEFAULT_OMEGAS, analyse
+    from uvms_dyn.analysis.output import write_bounds
+    from uvms_dyn.analysis.summary import summary_text
+
     orders = parse_orders(args.orders)
     omegas = parse_omegas(args.omegas) if args.omegas else list(DEFAULT_OMEGAS)
     record, simulated = obtain_run(args)
@@ -107,6 +109,9 @@ def obtain_run(args: argparse.Namespace) -> tuple[RunRecord, bool]:
         RunRecordError: an unreadable run directory, or one of another controller.
         ScenarioError, ControllerError: a bad scenario or controller.
     """
+    from uvms_dyn.experiment.loop import simulate
+    from uvms_dyn.experiment.record import load_run
+
     if Path(args.target).is_dir():
         record = load_run(args.target)
         if args.controller is not None and args.controller != record.controller:

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
-from uvms_dyn.experiment.scenario import Scenario, load_scenario, with_duration
+if TYPE_CHECKING:  # for the annotation only: a command imports the experiment when it runs
+    from uvms_dyn.experiment.scenario import Scenario
 
 
 def add_scenario_arguments(parser: argparse.ArgumentParser, prefix: str = "") -> None:
@@ -21,5 +23,7 @@ def scenario_of(target: str, args: argparse.Namespace) -> Scenario:
     Raises:
         ScenarioError: a missing file, an invalid value or override.
     """
+    from uvms_dyn.experiment.scenario import load_scenario, with_duration
+
     scenario = load_scenario(target, args.set)
     return scenario if args.duration is None else with_duration(scenario, args.duration)

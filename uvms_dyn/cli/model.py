@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from uvms_dyn.plant.arm import ArmModel
-from uvms_dyn.plant.urdf import load_arm
+if TYPE_CHECKING:  # for the annotation only: the plant is imported when the command runs
+    from uvms_dyn.plant.arm import ArmModel
 
 
 def add_parser(commands: Any) -> None:
@@ -22,6 +22,8 @@ def add_parser(commands: Any) -> None:
 
 def execute(args: argparse.Namespace) -> int:
     """Print the summary of ``args.urdf`` (as JSON with ``--json``)."""
+    from uvms_dyn.plant.urdf import load_arm
+
     summary = model_summary(load_arm(args.urdf))
     if args.json:
         print(json.dumps(summary, indent=2))

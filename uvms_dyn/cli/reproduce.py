@@ -6,8 +6,6 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from uvms_dyn.reproduce.report import reproduce
-
 
 def add_parser(commands: Any) -> None:
     """Add the ``reproduce`` sub-command (``commands``: what ``add_subparsers`` returned)."""
@@ -26,6 +24,8 @@ def add_parser(commands: Any) -> None:
 
 def execute(args: argparse.Namespace) -> int:
     """Run the experiments, write the report folder, print the report."""
+    from uvms_dyn.reproduce.report import reproduce
+
     text, _ = reproduce(args.out, quick=args.quick, force=args.force, jobs=args.jobs)
     print(text)
     print(f"report written to {Path(args.out) / 'report.md'}")

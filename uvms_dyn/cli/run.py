@@ -1,7 +1,7 @@
 """``uvms run SCENARIO [-c NAME …]``: run controllers on a scenario and print their metrics.
 
 Without ``-c`` the scenario's own controllers run. ``--out DIR`` writes one run directory
-per controller (with ``run.png``; ``--html`` adds a standalone playback page). Exit
+per controller (``--figure`` adds ``run.png``, ``--html`` a standalone playback page). Exit
 status 0, 1 when a run diverged (its partial run is kept), 130 on Ctrl-C.
 """
 
@@ -10,14 +10,13 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from uvms_dyn.analysis.figures import run_figure
 from uvms_dyn.cli.common import add_scenario_arguments, scenario_of
 from uvms_dyn.errors import InputError, SimulationDiverged, SimulationInterrupted
-from uvms_dyn.experiment.loop import simulate
-from uvms_dyn.experiment.record import RunRecord, write_run
-from uvms_dyn.viz.playback import playback_page
+
+if TYPE_CHECKING:  # for the annotation only: the experiment is imported when a run starts
+    from uvms_dyn.experiment.record import RunRecord
 
 
 def add_parser(commands: Any) -> None:
@@ -32,6 +31,8 @@ def add_parser(commands: Any) -> None:
     parser.add_argument("--out", metavar="DIR",
                         help="write one run directory per controller here")
     parser.add_argument("--force", action="store_true", help="replace existing run directories")
+    parser.add_argument("--figure", action="store_true",
+                        help="also write run.png (angles and voltages) into each run directory")
     parser.add_argument("--html", action="store_true",
                         help="also write playback.html, a standalone page, into each run directory")
     add_scenario_arguments(parser)
@@ -40,11 +41,15 @@ def add_parser(commands: Any) -> None:
 
 def execute(args: argparse.Namespace) -> int:
     """Run every controller; print the metrics of each completed run."""
+    from uvms_dyn.experiment.loop import simulate
+    from uvms_dyn.experiment.record import write_run
+
     scenario = scenario_of(args.scenario, args)
     controllers = scenario.controller_names(args.controller or ())
     out = Path(args.out) if args.out else None
-    if args.html and out is None:
-        raise InputError("--html writes playback.html into each run directory: give --out DIR")
+    if (args.html or args.figure) and out is None:
+        option = "--html" if args.html else "--figure"
+        raise InputError(f"{option} writes into each run directory: give --out DIR")
     diverged = False
     for name in controllers:
         try:
@@ -61,13 +66,25 @@ def execute(args: argparse.Namespace) -> int:
             print(f"{name}: {exc}{kept}", file=sys.stderr)
             return 130
         if out is not None and record is not None:
-            record = write_run(record, out / name, force=args.force, figures=run_figure)
+            record = write_run(record, out / name, force=args.force)
             print(f"{name}: run written to {record.path}")
-            if args.html:
-                print(f"{name}: {playback_page(record.path)}")
+            _extras(record, args.figure, args.html)
         if record is not None and not record.diverged:
             print(metrics_table(record))
     return 1 if diverged else 0
+
+
+def _extras(record: RunRecord, figure: bool, html: bool) -> None:
+    """The optional files of a written run: its figure and its playback page."""
+    if figure:
+        from uvms_dyn.analysis.figures import run_figure
+
+        run_figure(record, record.path)
+        print(f"{record.controller}: figure written to {record.path / 'run.png'}")
+    if html:
+        from uvms_dyn.viz.playback import playback_page
+
+        print(f"{record.controller}: {playback_page(record.path)}")
 
 
 def metrics_table(record: RunRecord) -> str:

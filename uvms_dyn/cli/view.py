@@ -6,15 +6,13 @@ The viewer itself is :mod:`uvms_dyn.viz.command`; Ctrl-C stops it with exit stat
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from uvms_dyn.cli.common import add_scenario_arguments, scenario_of
 from uvms_dyn.errors import InputError, SimulationInterrupted
-from uvms_dyn.viz.command import view_live, view_run
 
 
 def add_parser(commands: Any) -> None:
@@ -51,13 +49,15 @@ def parse_speed(text: str) -> float | None:
         speed = float(text)
     except ValueError:
         speed = float("nan")
-    if not (np.isfinite(speed) and speed > 0.0):
+    if not (math.isfinite(speed) and speed > 0.0):
         raise InputError(f"--speed: expected a number > 0 or 'max', got {text!r}")
     return speed
 
 
 def execute(args: argparse.Namespace) -> int:
     """Replay a run directory, or simulate the scenario live; 130 on Ctrl-C."""
+    from uvms_dyn.viz.command import view_live, view_run
+
     speed = parse_speed(args.speed)
     try:
         if Path(args.target).is_dir():
