@@ -18,8 +18,9 @@ from uvms_dyn.experiment.record import load_run
 def test_run_prints_metrics_and_writes_runs(tmp_path, capsys):
     out = tmp_path / "runs"
     status = main(
-        ["run", "paper_step1", "-c", "pid", "-c", "smc", "--duration", "0.5", "--out", str(out)]
-    )
+        ["run", "paper_step1", "-c", "pid", "-c", "smc", "--duration", "0.5", "--out", str(out),
+         "--figure"]
+    )  # fmt: skip
     printed = capsys.readouterr().out
     assert status == 0
     assert "paper_step1 / pid (preset default): completed" in printed
@@ -31,6 +32,8 @@ def test_run_prints_metrics_and_writes_runs(tmp_path, capsys):
         assert (out / controller / "run.png").read_bytes()[:4] == b"\x89PNG"
     assert metrics_table(load_run(out / "pid")) in printed  # the saved run prints the same
     assert not (out / "pid" / "playback.html").exists()  # only with --html
+    main(["run", "paper_step1", "-c", "pid", "--duration", "0.2", "--out", str(out / "plain")])
+    assert not (out / "plain" / "pid" / "run.png").exists()  # only with --figure
     # The stored scenario is a scenario again (provenance is ignored when loading).
     assert main(["run", str(out / "pid" / "scenario.toml"), "-c", "pid", "--duration", "0.2"]) == 0
 

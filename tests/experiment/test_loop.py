@@ -39,7 +39,7 @@ def test_every_controller_runs_a_step_for_a_second(controller):
 
 
 def test_record_identities():
-    scenario = short("paper_sine", 2.0, ["simulation.control_period=0.00125"])
+    scenario = short("paper_sine", 2.0, ["simulation.control_period=0.0025"])
     record = simulate(scenario, "pid", progress=False)
     np.testing.assert_array_equal(record.H_true, record.U - record.eta_ddot)
     # Paper angles are the angle map of q; the desired configuration holds the claw.

@@ -38,17 +38,18 @@ from uvms_dyn.plant.arm import ArmModel
 from uvms_dyn.plant.urdf import load_arm
 from uvms_dyn.plant.water import CURRENT_MODELS, CurrentModel, make_current
 
-DEFAULT_PLANT_STEP = 0.00125
-"""Default RK4 step [s]: halving it changes no paper metric of the smooth controllers by more
-than 0.001 %; 2.5 ms is not converged on the sinusoid, and 1.25 ms keeps a margin to RK4's
-stability limit of the stiffest mode (``benchmarks/convergence_study.py``; numbers in the
-README)."""
+DEFAULT_PLANT_STEP = 0.0025
+"""Default plant step [s] of the default integrator: with the Rosenbrock step at 2.5 ms every
+paper metric of the smooth methods stays within 0.1 % of RK4 at 0.3125 ms but SDDCV, which
+depends on T_s (``benchmarks/convergence_study.py --against-reference``; numbers in the
+README). At 5 ms some steady-state errors and overshoots move by 0.2-0.7 %."""
 DEFAULT_CONTROL_PERIOD = 0.01
 """Default controller sample period T_s [s] (the paper does not state its own)."""
 INTEGRATORS = ("rk4", "rosenbrock")
 """Plant integration methods (:data:`uvms_dyn.plant.compiled.METHODS`)."""
-DEFAULT_INTEGRATOR = "rk4"
-"""Default plant integration method."""
+DEFAULT_INTEGRATOR = "rosenbrock"
+"""Default plant integration method: the ROS34PW2 Rosenbrock-W step, stable at any step for
+the valve's damping (RK4 needs Δt ≤ 1.4 ms on the shipped arm)."""
 DEFAULT_CONTROLLED = ("neck", "shoulder", "elbow", "wrist")
 """Default ``arm.controlled``: the four joints of the paper's experiments."""
 
