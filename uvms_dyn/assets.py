@@ -17,7 +17,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from uvms_dyn.errors import ModelError
+from uvms_dyn.errors import ModelError, did_you_mean
 
 #: The ``uvms_dyn`` package folder (in the checkout, or in site-packages once installed).
 PACKAGE_DIR = Path(__file__).resolve().parent
@@ -30,6 +30,37 @@ SCENARIO_DIR = (DATA_DIR / "scenarios").resolve()
 #: Shipped campaigns (the checkout's ``campaigns/``).
 CAMPAIGN_DIR = (DATA_DIR / "campaigns").resolve()
 SHIPPED_ARM = URDF_DIR / "uvms_arm.urdf"
+
+
+def shipped_arms() -> dict[str, Path]:
+    """The shipped arms by name: ``uvms_arm``, ``pool`` (``uvms_arm_pool.urdf``), any other.
+
+    ``uvms_arm`` is the default; ``pool`` the pool-calibrated arm; any other
+    ``urdf/uvms_arm_<name>.urdf`` is ``<name>`` and ``urdf/<name>.urdf`` is ``<name>``.
+    """
+    arms = {}
+    for path in sorted(URDF_DIR.glob("*.urdf")):
+        name = path.stem
+        arms[name.removeprefix("uvms_arm_") if name.startswith("uvms_arm_") else name] = path
+    return arms
+
+
+def arm_path(arm: str | Path) -> Path:
+    """The URDF that ``--arm NAME|PATH`` names: a shipped arm's name, or a URDF file.
+
+    Raises:
+        ModelError: neither (the message lists the shipped arms).
+    """
+    candidate = Path(arm)
+    if candidate.is_file():
+        return candidate.resolve()
+    arms = shipped_arms()
+    if str(arm) in arms:
+        return arms[str(arm)]
+    raise ModelError(
+        f"--arm {arm}: neither a URDF file nor a shipped arm{did_you_mean(arm, arms)}; "
+        f"shipped arms: {sorted(arms)}"
+    )
 
 #: URDFs of example-robot-data used to show that any arm can go underwater,
 #: relative to ``<prefix>/share/example-robot-data/robots``.

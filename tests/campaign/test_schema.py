@@ -8,7 +8,7 @@ import pytest
 from uvms_dyn.campaign import load_campaign, run_campaign
 from uvms_dyn.campaign.plan import campaign_hash
 from uvms_dyn.cli import main
-from uvms_dyn.errors import CampaignError
+from uvms_dyn.errors import CampaignError, ModelError
 
 HEAD = """
 scenario = "paper_step1"
@@ -128,5 +128,5 @@ def test_arm_names_a_shipped_arm_or_a_file(tmp_path):
     campaign = load_campaign(path, arm="uvms_arm")
     assert campaign.arm.name == "uvms_arm.urdf"
     assert any(o.startswith("arm.urdf=") for o in campaign.base_overrides[0])
-    with pytest.raises(CampaignError, match="--arm no_such_arm: not a URDF file"):
+    with pytest.raises(ModelError, match="--arm no_such_arm: neither a URDF file nor a shipped"):
         load_campaign(path, arm="no_such_arm")

@@ -237,21 +237,6 @@ def resolve_campaign(path: str | Path) -> Path:
     return candidate
 
 
-def resolve_arm(arm: str | Path) -> Path:
-    """The URDF of ``--arm``: a shipped arm's name (``uvms_arm``) or a file path.
-
-    Raises:
-        CampaignError: neither a shipped arm nor a file.
-    """
-    candidate = Path(arm)
-    if not candidate.is_file():
-        candidate = assets.URDF_DIR / f"{arm}.urdf"
-    if not candidate.is_file():
-        shipped = sorted(p.stem for p in assets.URDF_DIR.glob("*.urdf"))
-        raise CampaignError(f"--arm {arm}: not a URDF file nor a shipped arm {shipped}")
-    return candidate.resolve()
-
-
 def load_campaign(path: str | Path, arm: str | Path | None = None) -> Campaign:
     """Read and validate a campaign file; every key is checked against every scenario.
 
@@ -270,7 +255,7 @@ def load_campaign(path: str | Path, arm: str | Path | None = None) -> Campaign:
         raise CampaignError(f"{file}: malformed TOML: {exc}") from None
     where = _Where(file)
     where.known_keys(data, TOP_KEYS, "")
-    arm_path = resolve_arm(arm) if arm is not None else None
+    arm_path = assets.arm_path(arm) if arm is not None else None
 
     name = where.text(data, "name", file.stem)
     description = where.text(data, "description", "")

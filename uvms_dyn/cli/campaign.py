@@ -7,6 +7,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from uvms_dyn.cli.common import add_arm_argument
+
 
 def add_parser(commands: Any) -> None:
     """Add the ``campaign`` sub-command (``commands``: what ``add_subparsers`` returned)."""
@@ -24,8 +26,7 @@ def add_parser(commands: Any) -> None:
                         help="continue the campaign in --out: run only what is missing")
     parser.add_argument("--keep-records", action="store_true",
                         help="also keep every run's record under DIR/records/")
-    parser.add_argument("--arm", metavar="NAME|PATH",
-                        help="a shipped arm or a URDF replacing the scenarios' arm")
+    add_arm_argument(parser)
     parser.set_defaults(execute=execute)  # fmt: skip
 
 

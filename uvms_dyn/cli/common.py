@@ -3,14 +3,38 @@
 from __future__ import annotations
 
 import argparse
+import json
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # for the annotation only: a command imports the experiment when it runs
     from uvms_dyn.experiment.scenario import Scenario
 
 
+def add_arm_argument(parser: argparse.ArgumentParser) -> None:
+    """Add ``--arm NAME|PATH``: a shipped arm (``uvms_arm``, ``pool``) or any URDF file."""
+    parser.add_argument("--arm", metavar="NAME|PATH", help="a shipped arm (uvms_arm, the "
+                        "default; pool) or a URDF file, replacing the scenario's [arm] urdf")
+
+
+def arm_overrides(arm: str | None) -> list[str]:
+    """The scenario override of ``--arm`` (none without it).
+
+    Raises:
+        ModelError: not a shipped arm nor a URDF file.
+    """
+    if arm is None:
+        return []
+    from uvms_dyn import assets
+
+    return [f"arm.urdf={json.dumps(str(assets.arm_path(arm)))}"]
+
+
 def add_scenario_arguments(parser: argparse.ArgumentParser, prefix: str = "") -> None:
-    """Add ``--duration S`` and the repeatable ``--set KEY=VALUE`` (help starts with ``prefix``)."""
+    """Add ``--arm``, ``--duration S`` and the repeatable ``--set KEY=VALUE``.
+
+    The help of ``--duration`` and ``--set`` starts with ``prefix``.
+    """
+    add_arm_argument(parser)
     parser.add_argument("--duration", type=float, metavar="S", help=f"{prefix}simulated time [s]")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help=f"{prefix}scenario override, e.g. simulation.plant_step=0.0005 "
@@ -25,5 +49,5 @@ def scenario_of(target: str, args: argparse.Namespace) -> Scenario:
     """
     from uvms_dyn.experiment.scenario import load_scenario, with_duration
 
-    scenario = load_scenario(target, args.set)
+    scenario = load_scenario(target, [*arm_overrides(args.arm), *args.set])
     return scenario if args.duration is None else with_duration(scenario, args.duration)

@@ -6,6 +6,8 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from uvms_dyn.cli.common import add_arm_argument, arm_overrides
+
 
 def add_parser(commands: Any) -> None:
     """Add the ``reproduce`` sub-command (``commands``: what ``add_subparsers`` returned)."""
@@ -19,6 +21,7 @@ def add_parser(commands: Any) -> None:
                         help="seconds-long runs: a smoke test of the pipeline, not results")
     parser.add_argument("--jobs", type=int, metavar="N",
                         help="worker processes (default: one per CPU core, at most 4)")
+    add_arm_argument(parser)
     parser.set_defaults(execute=execute)  # fmt: skip
 
 
@@ -26,7 +29,10 @@ def execute(args: argparse.Namespace) -> int:
     """Run the experiments, write the report folder, print the report."""
     from uvms_dyn.reproduce.report import reproduce
 
-    text, _ = reproduce(args.out, quick=args.quick, force=args.force, jobs=args.jobs)
+    text, _ = reproduce(
+        args.out, quick=args.quick, force=args.force, jobs=args.jobs,
+        overrides=arm_overrides(args.arm),
+    )  # fmt: skip
     print(text)
     print(f"report written to {Path(args.out) / 'report.md'}")
     return 0

@@ -372,6 +372,7 @@ def _finish(
             **provenance(scenario.simulation.seed, command),
             "controller": controller,
             "preset": preset_name(ctrl),
+            "arm": str(scenario.arm.urdf),
         },
         metrics=metrics,
         **arrays,

@@ -87,10 +87,14 @@ PAPER_SCENARIOS = ("paper_step1", "paper_step2", "paper_sine")
 
 
 def _run_one(
-    scenario_name: str, method: Method, quick: bool, progress: bool | None
+    scenario_name: str,
+    method: Method,
+    quick: bool,
+    progress: bool | None,
+    overrides: Sequence[str] = (),
 ) -> tuple[RunRecord | None, str | None]:
     """Run one method on one paper scenario (a worker job: plain, picklable arguments)."""
-    scenario = paper_scenario(scenario_name, quick)
+    scenario = paper_scenario(scenario_name, quick, overrides)
     try:
         return simulate(scenario, method.controller, preset=method.preset, progress=progress), None
     except SimulationDiverged as exc:
@@ -104,6 +108,7 @@ def run_experiments(
     progress: bool | None = None,
     log: Callable[[str], None] = print,
     jobs: int = 1,
+    overrides: Sequence[str] = (),
 ) -> dict[tuple[str, str], RunOutcome]:
     """Run every paper scenario with every method, one run directory each.
 
@@ -116,6 +121,7 @@ def run_experiments(
         log: Where one line per run goes.
         jobs: Worker processes (1: run in this process). Each run is deterministic, so
             the results do not depend on it.
+        overrides: ``key=value`` overrides of every paper scenario (``--arm``: ``arm.urdf``).
 
     Returns:
         (scenario name, method label) → outcome, in scenario then method order.
@@ -123,10 +129,12 @@ def run_experiments(
     tasks = [(name, method) for name in PAPER_SCENARIOS for method in methods]
     if jobs > 1:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = [pool.submit(_run_one, name, m, quick, False) for name, m in tasks]
+            futures = [
+                pool.submit(_run_one, name, m, quick, False, overrides) for name, m in tasks
+            ]
             results = [future.result() for future in futures]
     else:
-        results = [_run_one(name, method, quick, progress) for name, method in tasks]
+        results = [_run_one(name, m, quick, progress, overrides) for name, m in tasks]
     outcomes: dict[tuple[str, str], RunOutcome] = {}
     for (name, method), (record, error) in zip(tasks, results, strict=True):
         if record is not None:
@@ -137,7 +145,10 @@ def run_experiments(
     return outcomes
 
 
-def paper_scenario(name: str, quick: bool = False) -> Scenario:
-    """A shipped scenario of Tables 2–5, shortened to :data:`QUICK_DURATIONS` when ``quick``."""
-    scenario = load_scenario(name)
+def paper_scenario(name: str, quick: bool = False, overrides: Sequence[str] = ()) -> Scenario:
+    """A shipped scenario of Tables 2–5 with ``overrides``.
+
+    It is shortened to :data:`QUICK_DURATIONS` when ``quick``.
+    """
+    scenario = load_scenario(name, overrides)
     return with_duration(scenario, QUICK_DURATIONS[scenario.kind]) if quick else scenario

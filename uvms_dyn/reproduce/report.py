@@ -188,6 +188,7 @@ def reproduce(
     progress: bool | None = None,
     log: Callable[[str], None] = print,
     jobs: int | None = None,
+    overrides: Sequence[str] = (),
 ) -> tuple[str, dict[tuple[str, str], RunOutcome]]:
     """Run the paper's experiments and write ``out/report.md``, the figures and every run.
 
@@ -206,6 +207,7 @@ def reproduce(
         progress: Progress lines on stderr.
         jobs: Worker processes; default one per CPU core (at most 4).
         log: Where progress lines and the tables go.
+        overrides: ``key=value`` overrides of every paper scenario (``--arm``: ``arm.urdf``).
 
     Returns:
         (report markdown, outcomes).
@@ -219,7 +221,7 @@ def reproduce(
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise InputError(f"jobs: expected an integer >= 1 (worker processes), got {jobs!r}")
     with new_directory(target, force) as staging:
-        outcomes = run_experiments(staging, methods, quick, progress, log, workers)
+        outcomes = run_experiments(staging, methods, quick, progress, log, workers, overrides)
         for (name, label), outcome in outcomes.items():
             if outcome.method in PAGE_METHODS and outcome.record is not None:
                 page = playback_page(staging / name / label)
