@@ -5,6 +5,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import pytest
+
 from uvms_dyn.cli import build_parser
 
 REPOSITORY = Path(__file__).resolve().parents[1]
@@ -49,8 +51,9 @@ def test_every_uvms_command_in_readme_exists():
     assert mentioned <= _subcommands()
 
 
-def test_controllers_example_prints_what_the_readme_says(capsys):
-    section = README.split("## Controllers", 1)[1].split("\n## ", 1)[0]
+@pytest.mark.parametrize("heading", ["Use it from Python", "Controllers"])
+def test_python_example_prints_what_the_readme_says(capsys, heading):
+    section = README.split(f"## {heading}", 1)[1].split("\n## ", 1)[0]
     code = re.search(r"```python\n(.*?)```", section, re.DOTALL)
     printed = re.search(r"prints[^\n]*\n\n```\n(.*?)```", section, re.DOTALL)
     assert code is not None and printed is not None

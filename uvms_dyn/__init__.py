@@ -1,8 +1,21 @@
 """uvms-dyn: a model-accurate dynamics testbed for a hydraulic underwater manipulator.
 
-The names below are imported on first use (module ``__getattr__``), so
-``import uvms_dyn`` (and ``import uvms_control``, which needs only the errors)
-loads neither Pinocchio nor the plant.
+What a user builds with, in one namespace::
+
+    from uvms_dyn import load_arm, Plant, Water, load_scenario, simulate, decompose
+
+* the arm and its plant: :func:`load_arm`, :class:`ArmModel`, :class:`Plant` (forward and
+  inverse dynamics, every term apart), :class:`ActuatedPlant` and :class:`ActuatorBank`
+  (the hydraulic actuators), :class:`Water` and :func:`make_current` (the currents);
+* an experiment: :func:`load_scenario`, :class:`Scenario`, :func:`simulate` → a
+  :class:`RunRecord`, :func:`write_run` / :func:`load_run` (run directories);
+* what a run shows: :func:`decompose` (the exact split of H of eq. 5) and :func:`analyse`
+  (Ĥ and ρ̂ held against the true H);
+* the errors (every one a :class:`UvmsError`).
+
+The names are imported on first use (module ``__getattr__``), so ``import uvms_dyn``
+(and ``import uvms_control``, which needs only the errors) loads neither Pinocchio nor
+the plant.
 """
 
 from __future__ import annotations
@@ -29,23 +42,49 @@ from uvms_dyn.errors import (
 _LAZY = {
     "ArmModel": "uvms_dyn.plant.arm",
     "load_arm": "uvms_dyn.plant.urdf",
+    "Plant": "uvms_dyn.plant.dynamics",
+    "ActuatedPlant": "uvms_dyn.plant.dynamics",
+    "ActuatorBank": "uvms_dyn.plant.actuator",
+    "Water": "uvms_dyn.plant.water",
+    "make_current": "uvms_dyn.plant.water",
+    "Scenario": "uvms_dyn.experiment.scenario",
+    "load_scenario": "uvms_dyn.experiment.scenario",
+    "simulate": "uvms_dyn.experiment.loop",
+    "RunRecord": "uvms_dyn.experiment.record",
+    "write_run": "uvms_dyn.experiment.record",
+    "load_run": "uvms_dyn.experiment.record",
+    "decompose": "uvms_dyn.analysis.uncertainty",
+    "analyse": "uvms_dyn.analysis.bounds",
 }
 
 __all__ = [
+    "ActuatedPlant",
+    "ActuatorBank",
     "ArmModel",
     "CampaignError",
     "CampaignInterrupted",
     "ControllerError",
     "InputError",
     "ModelError",
+    "Plant",
+    "RunRecord",
     "RunRecordError",
+    "Scenario",
     "ScenarioError",
     "SimulationDiverged",
     "SimulationInterrupted",
     "SimulationStopped",
     "UvmsError",
     "ViewerError",
+    "Water",
+    "analyse",
+    "decompose",
     "load_arm",
+    "load_run",
+    "load_scenario",
+    "make_current",
+    "simulate",
+    "write_run",
 ]
 
 

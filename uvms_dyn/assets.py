@@ -35,8 +35,8 @@ SHIPPED_ARM = URDF_DIR / "uvms_arm.urdf"
 def shipped_arms() -> dict[str, Path]:
     """The shipped arms by name: ``uvms_arm``, ``pool`` (``uvms_arm_pool.urdf``), any other.
 
-    ``uvms_arm`` is the default; ``pool`` the pool-calibrated arm; any other
-    ``urdf/uvms_arm_<name>.urdf`` is ``<name>`` and ``urdf/<name>.urdf`` is ``<name>``.
+    ``uvms_arm`` is the default and ``pool`` the pool-calibrated arm; a shipped file
+    ``uvms_arm_X.urdf`` is named ``X``, any other ``Y.urdf`` is named ``Y``.
     """
     arms = {}
     for path in sorted(URDF_DIR.glob("*.urdf")):
