@@ -481,7 +481,7 @@ def test_the_smoothed_slope_is_scipys_savitzky_golay_derivative(samples, length)
     from scipy import signal
 
     y = np.cumsum(np.random.default_rng(samples).normal(size=(samples, 4)), axis=0)
-    ours = metrics._savitzky_golay_slope(y, length, 0.01)
+    ours = metrics.events._savitzky_golay_slope(y, length, 0.01)
     theirs = signal.savgol_filter(y, length, 2, deriv=1, delta=0.01, axis=0, mode="interp")
     np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-12 * np.abs(theirs).max())
 
@@ -492,4 +492,4 @@ def test_the_fft_correlation_is_scipys():
     rng = np.random.default_rng(5)
     x, y, shifts = rng.normal(size=500), rng.normal(size=500), np.arange(120)
     theirs = signal.correlate(y, x, mode="full", method="fft")[499 + shifts]
-    np.testing.assert_allclose(metrics._correlation(x, y, shifts), theirs, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(metrics.tracking._correlation(x, y, shifts), theirs, rtol=0, atol=1e-12)
