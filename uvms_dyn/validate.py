@@ -7,6 +7,8 @@ letting a shape or NaN problem surface deep inside numpy or Pinocchio.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from uvms_dyn.errors import InputError
@@ -40,13 +42,16 @@ def vector(name: str, value: object, size: int) -> np.ndarray:
     return array
 
 
-def positive(name: str, value: float) -> float:
+def positive(name: str, value: object) -> float:
     """Return ``value`` as a float after checking it is finite and > 0.
 
     Raises:
-        InputError: ``value`` is not a finite positive number.
+        InputError: ``value`` is not a finite number > 0 (a string or bool is not one).
     """
-    number = float(value)
-    if not np.isfinite(number) or number <= 0.0:
+    try:
+        number = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        number = math.nan
+    if isinstance(value, bool | str) or not np.isfinite(number) or number <= 0.0:
         raise InputError(f"{name}: expected a finite number > 0, got {value!r}")
     return number

@@ -85,6 +85,7 @@ def test_npz_loads_without_pickle_and_index_is_small(tmp_path):
         "scenario": "synthetic",
         "arm_urdf": "/x/arm.urdf",
         "samples": 50,
+        "record_every": 1,
         "duration_s": pytest.approx(0.49),
         "status": "diverged: test",
         "diverged": True,

@@ -31,7 +31,6 @@ campaign file, the key and the scenario's own message, before anything runs.
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -43,6 +42,7 @@ from uvms_control import controller_names, preset_params
 from uvms_dyn import assets
 from uvms_dyn.campaign import adapter
 from uvms_dyn.errors import CampaignError, UvmsError, did_you_mean
+from uvms_dyn.experiment.tomlio import read_toml
 
 TOP_KEYS = (
     "name", "description", "scenario", "scenarios", "duration", "controllers", "samples",
@@ -249,10 +249,7 @@ def load_campaign(path: str | Path, arm: str | Path | None = None) -> Campaign:
             valid key), a bad value, or a key or value a scenario rejects.
     """
     file = resolve_campaign(path)
-    try:
-        data = tomllib.loads(file.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise CampaignError(f"{file}: malformed TOML: {exc}") from None
+    data = read_toml(file, CampaignError)
     where = _Where(file)
     where.known_keys(data, TOP_KEYS, "")
     arm_path = assets.arm_path(arm) if arm is not None else None

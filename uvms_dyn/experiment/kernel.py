@@ -255,7 +255,7 @@ def apply(tables, c, state, m, log, k, t, u, saturation, s, H_hat, rho_hat, curr
         c: :class:`LoopConstants`.
         state: :class:`LoopState`, updated.
         m: This sample's :class:`Measurement`.
-        log: :class:`RunLog`, row k written.
+        log: :class:`RunLog`, row k written (row k mod its length: a ring).
         k: Sample index.
         t: Sample time [s].
         u: The controller's (saturated) voltage per controlled joint [V], shape (n,).
@@ -283,28 +283,29 @@ def apply(tables, c, state, m, log, k, t, u, saturation, s, H_hat, rho_hat, curr
         command[j] = min(max(value, -c.plant_u_max[j]), c.plant_u_max[j])
     for j in range(nv):
         command[j] = c.signs[j] * command[j]
-    # the log row: the state at t_k, the reference, the command and the estimates
-    log.t[k] = t
+    # the log row (a ring when shorter than the run): the state at t_k, the reference, ...
+    row = k % log.t.shape[0]
+    log.t[row] = t
     for j in range(nv):
-        log.q[k, j] = y[j]
-        log.q_dot[k, j] = y[nv + j]
+        log.q[row, j] = y[j]
+        log.q_dot[row, j] = y[nv + j]
     for i in range(c.held.shape[0]):
         j = c.held[i]
-        log.q_des[k, j] = np.radians(c.signs[j] * (c.hold_angles[i] - c.offsets[j]))
+        log.q_des[row, j] = np.radians(c.signs[j] * (c.hold_angles[i] - c.offsets[j]))
     for i in range(n):
         j = c.columns[i]
-        log.q_des[k, j] = np.radians(c.signs[j] * (m.reference[0, i] - c.offsets[j]))
-        log.eta[k, i] = m.eta[j]
-        log.eta_dot[k, i] = m.eta_dot[j]
-        log.eta_measured[k, i] = m.measured[i]
-        log.eta_dot_measured[k, i] = m.measured_dot[i]
-        log.eta_des[k, i] = m.reference[0, i]
-        log.eta_des_dot[k, i] = m.reference[1, i]
-        log.eta_des_ddot[k, i] = m.reference[2, i]
-        log.U[k, i] = u[i]
-        log.H_hat[k, i] = H_hat[i]
-        log.rho_hat[k, i] = rho_hat[i]
-        log.s[k, i] = s[i]
+        log.q_des[row, j] = np.radians(c.signs[j] * (m.reference[0, i] - c.offsets[j]))
+        log.eta[row, i] = m.eta[j]
+        log.eta_dot[row, i] = m.eta_dot[j]
+        log.eta_measured[row, i] = m.measured[i]
+        log.eta_dot_measured[row, i] = m.measured_dot[i]
+        log.eta_des[row, i] = m.reference[0, i]
+        log.eta_des_dot[row, i] = m.reference[1, i]
+        log.eta_des_ddot[row, i] = m.reference[2, i]
+        log.U[row, i] = u[i]
+        log.H_hat[row, i] = H_hat[i]
+        log.rho_hat[row, i] = rho_hat[i]
+        log.s[row, i] = s[i]
     # the plant over the sample; ẏ and the torque of the first plant step complete the row
     delayed = np.empty(nv)
     rate = np.empty(y.shape[0])
@@ -316,11 +317,11 @@ def apply(tables, c, state, m, log, k, t, u, saturation, s, H_hat, rho_hat, curr
     )  # fmt: skip
     state.head[0] = head
     for j in range(nv):
-        log.q_ddot[k, j] = rate[nv + j]
+        log.q_ddot[row, j] = rate[nv + j]
     for i in range(n):
         j = c.columns[i]
-        log.eta_ddot[k, i] = c.signs[j] * np.degrees(rate[nv + j])
-        log.tau[k, i] = c.signs[j] * torque[j]
+        log.eta_ddot[row, i] = c.signs[j] * np.degrees(rate[nv + j])
+        log.tau[row, i] = c.signs[j] * torque[j]
     # continuous saturation of a controlled joint
     worst = -1
     for i in range(n):
@@ -345,7 +346,7 @@ def run_samples(tables, c, state, m, log, law, k0, k1, last, noise, currents):
         c: :class:`LoopConstants`.
         state: :class:`LoopState`, updated.
         m: :class:`Measurement` scratch.
-        log: :class:`RunLog`, rows k0 … written.
+        log: :class:`RunLog`, rows k0 … written (mod its length).
         law: The controller's (code, params, state) (:class:`uvms_control.laws.CompiledLaw`);
             its state is advanced in place.
         k0: First sample.

@@ -49,11 +49,19 @@ import numpy as np
 from tqdm import tqdm
 from uvms_control import Reference
 
-from uvms_dyn.errors import ControllerError, SimulationDiverged, SimulationInterrupted
+from uvms_dyn.errors import (
+    ControllerError,
+    InputError,
+    ScenarioError,
+    SimulationDiverged,
+    SimulationInterrupted,
+)
 from uvms_dyn.experiment import kernel
 from uvms_dyn.experiment.build import build_plant, make_controller_for, preset_name
+from uvms_dyn.experiment.limits import estimate, size_text
 from uvms_dyn.experiment.provenance import provenance
 from uvms_dyn.experiment.record import RunRecord
+from uvms_dyn.experiment.recorder import Recorder
 from uvms_dyn.experiment.reference import StepReference
 from uvms_dyn.experiment.scenario import Scenario
 from uvms_dyn.experiment.sensor import Sensor
@@ -72,18 +80,20 @@ FIRST_CHUNK = 50
 """Samples of the first chunk, before its wall time is known."""
 OBSERVED_CHUNK_SECONDS = 0.1
 """Simulated time [s] per chunk while an observer (a live view) watches."""
+MAX_CHUNK_STEPS = 2**16
+"""Most plant steps per chunk (the chunk's current table: 96 bytes a step)."""
 
 
 class _Run:
     """One run being simulated: its constants, state, log and the controller (internal)."""
 
-    def __init__(self, scenario: Scenario, plant: ActuatedPlant, ctrl: Any):
+    def __init__(self, scenario: Scenario, plant: ActuatedPlant, ctrl: Any, record_every: int):
         arm = scenario.arm.model
         simulation = scenario.simulation
         self.scenario = scenario
         self.ctrl = ctrl
         self.compiled = CompiledPlant(plant, simulation.integrator)
-        self.samples = round(simulation.duration / simulation.control_period) + 1
+        self.samples = simulation.samples
         self.sensor = Sensor.from_scenario(scenario)
         nv, n = arm.nv, scenario.n
         columns = np.array([arm.joint_index(name) for name in scenario.arm.controlled])
@@ -145,12 +155,8 @@ class _Run:
             reference=np.empty((3, n)),
             error=np.empty((2, n)),
         )
-        samples = self.samples
-        self.log = kernel.RunLog(
-            np.empty(samples),
-            *(np.empty((samples, nv)) for _ in range(4)),
-            *(np.full((samples, n), np.nan) for _ in range(13)),
-        )
+        self.recorder = Recorder(self.samples, nv, n, record_every)
+        self.log = self.recorder.log
         self.count = 0
         self.nan = np.full(n, np.nan)
 
@@ -158,7 +164,13 @@ class _Run:
         """World current at the stage times of samples k0 … k1 − 1, ((k1 − k0)·rows, 4, 3)."""
         c = self.constants
         rows = max(c.substeps, 1)
-        table = self.compiled.current_table(k0 * c.period, (k1 - k0) * rows)
+        try:
+            table = self.compiled.current_table(k0 * c.period, (k1 - k0) * rows)
+        except MemoryError:
+            raise ScenarioError(
+                f"{self.scenario.path}: the current at {(k1 - k0) * rows} plant steps of one "
+                "chunk does not fit in memory (simulation.plant_step too small?)"
+            ) from None
         return np.ascontiguousarray(table)
 
     def run_compiled(self, k0: int, k1: int) -> tuple[int, int, int]:
@@ -201,10 +213,10 @@ class _Run:
 
     def _synchronise(self, k: int) -> None:
         """Tell a compiled-law controller it has run up to sample k (its Python state)."""
-        log, c = self.log, self.constants
+        log, c, row = self.log, self.constants, self.recorder.row(k)
         self.ctrl.synchronise(
-            k * c.period, self.state.saturation.copy(), log.U[k].copy(),
-            log.s[k].copy(), log.H_hat[k].copy(), log.rho_hat[k].copy(),
+            k * c.period, self.state.saturation.copy(), log.U[row].copy(),
+            log.s[row].copy(), log.H_hat[row].copy(), log.rho_hat[row].copy(),
         )  # fmt: skip
 
     def failure(self, status: int, k: int, joint: int) -> str:
@@ -230,14 +242,11 @@ class _Run:
         column = self.constants.columns[joint]
         return (
             f"diverged at t = {t:.4f} s: joint {names[column]!r} saturated at "
-            f"U = {self.log.U[k, joint]:+.3f} V since t = "
+            f"U = {self.log.U[self.recorder.row(k), joint]:+.3f} V since t = "
             f"{self.state.saturated_since[joint]:.4f} s "
             f"(limit {self.constants.saturation_time:g} s)"
         )
 
-    def arrays(self) -> dict[str, np.ndarray]:
-        """The logged rows so far, as the record's arrays (copies)."""
-        return {name: value[: self.count].copy() for name, value in self.log._asdict().items()}
 
 
 def simulate(
@@ -251,6 +260,7 @@ def simulate(
     plant: ActuatedPlant | None = None,
     oracle_plant: ActuatedPlant | None = None,
     compiled: bool = True,
+    record_every: int = 1,
 ) -> RunRecord:
     """Run one controller on one scenario.
 
@@ -271,6 +281,8 @@ def simulate(
         compiled: Run a compiled law inside the kernel when the controller has one;
             False calls every controller from Python once per sample (the reference path
             of the tests; the same record).
+        record_every: Store every ``record_every``-th sample in the record (the paper
+            metrics are still those of every sample; :mod:`uvms_dyn.experiment.recorder`).
 
     Returns:
         The run record, with its metrics.
@@ -281,14 +293,32 @@ def simulate(
             partial record (``diverged`` true).
         ControllerError: unknown controller, preset or parameter; or the control law gave
             a non-finite voltage.
-        ScenarioError: the plant rejects the scenario's actuator or current parameters.
+        ScenarioError: the plant rejects the scenario's actuator or current parameters, or
+            the run does not fit in memory (the limits of :mod:`uvms_dyn.experiment.limits`
+            are the callers' to check, before they start).
+        InputError: ``record_every`` is not an integer >= 1.
     """
+    if isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1:
+        raise InputError(f"record_every: expected an integer >= 1, got {record_every!r}")
     plant = build_plant(scenario) if plant is None else plant
     ctrl = make_controller_for(
         scenario, controller, plant if oracle_plant is None else oracle_plant, preset
     )
-    run = _Run(scenario, plant, ctrl)
+    try:
+        run = _Run(scenario, plant, ctrl, record_every)
+    except MemoryError:
+        needed = size_text(estimate(scenario, record_every).memory)
+        raise ScenarioError(
+            f"{scenario.path}: key 'simulation.duration' = {scenario.simulation.duration!r}: "
+            f"the run does not fit in memory (it needs about {needed})"
+        ) from None
     simulation = scenario.simulation
+    origin = {
+        **provenance(simulation.seed, command),
+        "controller": controller,
+        "preset": preset_name(ctrl),
+        "arm": str(scenario.arm.urdf),
+    }
     if progress is None:
         progress = sys.stderr.isatty() and simulation.duration >= PROGRESS_MIN_DURATION
     bar = tqdm(
@@ -303,9 +333,12 @@ def simulate(
     )
     use_law = compiled and getattr(ctrl, "compiled_law", None) is not None
     period = simulation.control_period
-    chunk = FIRST_CHUNK
+    recorder = run.recorder
+    # a chunk's current table holds max(substeps, 1) rows per sample: bound it
+    largest = max(1, min(recorder.pending_limit, MAX_CHUNK_STEPS // max(simulation.substeps, 1)))
+    chunk = min(FIRST_CHUNK, largest)
     if observer is not None:
-        chunk = max(1, round(OBSERVED_CHUNK_SECONDS / period))
+        chunk = max(1, min(round(OBSERVED_CHUNK_SECONDS / period), largest))
     failure: str | None = None
     interrupted = False
     k = 0
@@ -322,15 +355,17 @@ def simulate(
                     f"t = {stop * period!r} s; its states diverged (call reset())"
                 )
             if observer is not None:
-                for row in range(k, run.count):
+                for row in map(recorder.row, range(k, run.count)):
                     observer(run.log.t[row], run.log.q[row].copy(), run.log.q_des[row].copy())
+            if run.count - recorder.collected >= recorder.pending_limit:
+                recorder.collect(run.count)
             bar.update((run.count - k) * period)
             if status != kernel.OK:
                 failure = run.failure(status, stop, joint)
                 break
             if use_law and observer is None:
                 per_sample = (time.perf_counter() - start) / (stop - k)
-                chunk = int(min(max(CHUNK_SECONDS / max(per_sample, 1e-9), 1), 100_000))
+                chunk = int(min(max(CHUNK_SECONDS / max(per_sample, 1e-9), 1), largest))
             k = stop
     except KeyboardInterrupt:
         interrupted = True
@@ -338,7 +373,9 @@ def simulate(
         failure = f"stopped by Ctrl-C at t = {kept:.3f} s; {run.count} samples kept"
     finally:
         bar.close()
-    record = _finish(scenario, controller, ctrl, run.arrays(), failure, command, interrupted)
+    record = _finish(scenario, controller, run, failure, origin, interrupted)
+    if record.status.startswith("interrupted"):
+        interrupted, failure = True, record.status.removeprefix("interrupted: ")
     if interrupted:
         raise SimulationInterrupted(f"{scenario.name} / {controller}: {failure}", record)
     if failure is not None:
@@ -349,15 +386,20 @@ def simulate(
 def _finish(
     scenario: Scenario,
     controller: str,
-    ctrl: Any,
-    arrays: dict[str, np.ndarray],
+    run: _Run,
     failure: str | None,
-    command: list[str] | None,
+    origin: dict[str, Any],
     interrupted: bool = False,
 ) -> RunRecord:
+    """The record of a run; its metrics if it completed (Ctrl-C then keeps it, interrupted)."""
     metrics: dict[str, Any] = {}
     if failure is None:
-        metrics = run_metrics(scenario.run_definition(), arrays)
+        try:
+            metrics = run_metrics(scenario.run_definition(), run.recorder.metric_arrays(run.count))
+        except KeyboardInterrupt:
+            interrupted = True
+            failure = f"stopped by Ctrl-C while computing the metrics; all {run.count} samples kept"
+    arrays = run.recorder.record_arrays(run.count)
     return RunRecord(
         joint_names=np.array(scenario.arm.model.joint_names),
         controlled_joints=np.array(scenario.arm.controlled),
@@ -368,12 +410,8 @@ def _finish(
         else f"{'interrupted' if interrupted else 'diverged'}: {failure}",
         controller=controller,
         scenario=scenario.to_mapping(),
-        provenance={
-            **provenance(scenario.simulation.seed, command),
-            "controller": controller,
-            "preset": preset_name(ctrl),
-            "arm": str(scenario.arm.urdf),
-        },
+        provenance=origin,
         metrics=metrics,
+        record_every=run.recorder.record_every,
         **arrays,
     )

@@ -3,12 +3,13 @@
 A run directory holds:
 
 * ``trajectory.npz`` — the arrays of :data:`ARRAY_FIELDS`, sampled at the controller
-  period; read with ``allow_pickle=False``;
-* ``metrics.json`` — the paper metrics of the run (NaN written as null);
+  period (or every K-th sample: ``record_every``); read with ``allow_pickle=False``;
+* ``metrics.json`` — the paper metrics of the run from every sample (NaN written as null);
 * ``scenario.toml`` — the resolved scenario (every value used) and a ``[provenance]``
   table (package versions, git revision, seed, command line, date;
   :mod:`uvms_dyn.experiment.provenance`);
-* ``run.json`` — a small index: controller, scenario, arm URDF, samples, status;
+* ``run.json`` — a small index: format version, controller, scenario, arm URDF, samples,
+  ``record_every``, status;
 * figures ``*.png`` (optional).
 
 The directory is written atomically (:func:`uvms_dyn.experiment.atomic.new_directory`):
@@ -21,6 +22,7 @@ import dataclasses
 import json
 import math
 import tomllib
+import zipfile
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from uvms_dyn.errors import RunRecordError
-from uvms_dyn.experiment.atomic import new_directory
+from uvms_dyn.experiment.atomic import deferred_interrupt, is_staging, new_directory
 from uvms_dyn.experiment.tomlio import toml_text
 
 #: Array fields of ``trajectory.npz``: name → (shape description, unit).
@@ -99,7 +101,10 @@ class RunRecord:
         scenario: Resolved scenario mapping
             (:meth:`~uvms_dyn.experiment.scenario.Scenario.to_mapping`).
         provenance: Package versions, git revision, seed, command line, date.
-        metrics: The paper metrics of the run (plain JSON-ready data).
+        metrics: The paper metrics of the run (plain JSON-ready data), computed from every
+            controller sample.
+        record_every: The arrays hold every ``record_every``-th controller sample
+            (``uvms run --record-every K``; 1: every sample).
         path: The run directory it was loaded from or written to, else None.
     """
 
@@ -130,6 +135,7 @@ class RunRecord:
     scenario: Mapping[str, Any]
     provenance: Mapping[str, Any] = field(default_factory=dict)
     metrics: Mapping[str, Any] = field(default_factory=dict)
+    record_every: int = 1
     path: Path | None = None
 
     @property
@@ -162,6 +168,7 @@ class RunRecord:
             "scenario": self.scenario_name,
             "arm_urdf": str(arm.get("urdf", "")),
             "samples": self.samples,
+            "record_every": self.record_every,
             "duration_s": float(self.t[-1]) if self.samples else 0.0,
             "status": self.status,
             "diverged": bool(self.diverged),
@@ -201,12 +208,15 @@ def write_run(
     Returns:
         The record with ``path`` set to the directory.
 
+    Ctrl-C while the files are written is held back until they are in place (the
+    ``figures`` too), so that a finished run is never lost half-written.
+
     Raises:
         RunRecordError: the directory exists and ``force`` is false, or its parent
             cannot be written.
     """
     target = Path(directory)
-    with new_directory(target, force) as staging:
+    with deferred_interrupt(), new_directory(target, force) as staging:
         np.savez(staging / "trajectory.npz", **record.arrays())
         scenario_text = toml_text({**record.scenario, "provenance": dict(record.provenance)})
         (staging / "scenario.toml").write_text(scenario_text)
@@ -230,19 +240,24 @@ def load_run(path: str | Path) -> RunRecord:
     directory = Path(path)
     if not directory.is_dir():
         raise RunRecordError(f"{directory}: not a run directory (does not exist)")
+    if is_staging(directory):
+        raise RunRecordError(
+            f"{directory}: a directory still being written (or left by a killed writer), "
+            "not a run directory"
+        )
     missing = [name for name in FILES if not (directory / name).is_file()]
     if missing:
         raise RunRecordError(f"{directory}: not a run directory; missing {missing}")
     try:
         with np.load(directory / "trajectory.npz", allow_pickle=False) as stored:
             arrays = {name: stored[name] for name in stored.files}
-    except (OSError, ValueError) as exc:
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
         raise RunRecordError(f"{directory / 'trajectory.npz'}: unreadable: {exc}") from None
     try:
         metrics_data = json.loads((directory / "metrics.json").read_text())
         index = json.loads((directory / "run.json").read_text())
         scenario = tomllib.loads((directory / "scenario.toml").read_text())
-    except (json.JSONDecodeError, tomllib.TOMLDecodeError, OSError) as exc:
+    except (json.JSONDecodeError, tomllib.TOMLDecodeError, UnicodeDecodeError, OSError) as exc:
         raise RunRecordError(f"{directory}: unreadable metadata: {exc}") from None
     if not isinstance(index, dict) or "controller" not in index:
         raise RunRecordError(f"{directory / 'run.json'}: missing field 'controller'")
@@ -251,6 +266,11 @@ def load_run(path: str | Path) -> RunRecord:
         raise RunRecordError(
             f"{directory / 'run.json'}: format_version {version!r}; this uvms-dyn reads "
             f"versions 1 and {FORMAT_VERSION} (a newer uvms-dyn wrote it?)"
+        )
+    record_every = index.get("record_every", 1)
+    if isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1:
+        raise RunRecordError(
+            f"{directory / 'run.json'}: record_every = {record_every!r}, expected an integer >= 1"
         )
     if version == 1:
         _measured_of_version_1(arrays, scenario)
@@ -270,6 +290,7 @@ def load_run(path: str | Path) -> RunRecord:
         scenario=scenario,
         provenance=provenance_data,
         metrics=metrics_data,
+        record_every=record_every,
         path=directory,
     )
 
@@ -300,4 +321,8 @@ def _check_shapes(file: Path, arrays: Mapping[str, np.ndarray]) -> None:
             raise RunRecordError(
                 f"{file}: array {name!r} has shape {arrays[name].shape}, expected {shape} "
                 f"(N = {count}, nv = {nv}, n = {n})"
+            )
+        if name != "status" and arrays[name].dtype.kind not in "biuf":
+            raise RunRecordError(
+                f"{file}: array {name!r} holds {arrays[name].dtype} values, expected numbers"
             )

@@ -23,7 +23,6 @@ names.
 
 from __future__ import annotations
 
-import tomllib
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -45,7 +44,7 @@ from uvms_dyn.experiment.sections import (
     SimulationSection,
     WaterSection,
 )
-from uvms_dyn.experiment.tomlio import Sources, Table
+from uvms_dyn.experiment.tomlio import Sources, Table, read_toml
 from uvms_dyn.metrics import RunDefinition
 
 KINDS = tuple(REFERENCES)
@@ -92,6 +91,8 @@ def _read_options(
         params = dict(entry.data)
         preset = params.pop("preset", None)
         entry.known.extend(entry.data)
+        if preset is not None and not isinstance(preset, str):
+            raise entry.error(entry.key("preset"), preset, "expected a preset name (a string)")
         try:
             preset_params(controller, preset, **params)
         except ControllerError as exc:
@@ -253,11 +254,7 @@ def load_scenario(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
             message names the file or override, the key and the value).
     """
     file = resolve_path(path)
-    try:
-        with file.open("rb") as stream:
-            data = tomllib.load(stream)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{file}: malformed TOML: {exc}") from None
+    data = read_toml(file, ScenarioError)
     sources = Sources(str(file))
     sources.overrides = apply_overrides(data, overrides)
     return Scenario.from_mapping(data, file, sources)

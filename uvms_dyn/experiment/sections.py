@@ -52,6 +52,8 @@ DEFAULT_INTEGRATOR = "rosenbrock"
 the valve's damping (RK4 needs Δt ≤ 1.4 ms on the shipped arm)."""
 DEFAULT_CONTROLLED = ("neck", "shoulder", "elbow", "wrist")
 """Default ``arm.controlled``: the four joints of the paper's experiments."""
+COUNT_LIMIT = 2.0**53
+"""Most samples or plant steps per sample a scenario may ask for (exact as a float)."""
 
 
 # --------------------------------------------------------------------------- [arm]
@@ -199,9 +201,24 @@ class SimulationSection(Section):
         """Plant steps per controller sample."""
         return round(self.control_period / self.plant_step)
 
+    @property
+    def samples(self) -> int:
+        """Controller samples of a run, t = 0 and t = duration included."""
+        return round(self.duration / self.control_period) + 1
+
     def check(self, table: Table, context: Context) -> None:
-        """The controller period is a whole multiple (>= 1) of the plant step."""
+        """A whole number (>= 1) of plant steps per sample; at least two samples; counts that fit.
+
+        The counts must be exact integers (at most 2⁵³); the limits a machine sets are
+        checked before a run starts (:mod:`uvms_dyn.experiment.limits`).
+        """
         ratio = self.control_period / self.plant_step
+        if not ratio <= COUNT_LIMIT:
+            raise table.error(
+                table.key("plant_step"), self.plant_step,
+                f"{ratio:.3g} plant steps per controller sample "
+                f"({table.key('control_period')} = {self.control_period:g} s): too many to count",
+            )  # fmt: skip
         if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
             raise table.error(
                 table.key("control_period"),
@@ -209,6 +226,18 @@ class SimulationSection(Section):
                 f"must be a whole multiple (>= 1) of {table.key('plant_step')} = "
                 f"{self.plant_step:g} s",
             )
+        if self.control_period > self.duration * (1.0 + 1e-9):
+            raise table.error(
+                table.key("control_period"), self.control_period,
+                f"longer than {table.key('duration')} = {self.duration:g} s: a run needs at "
+                "least two controller samples",
+            )  # fmt: skip
+        if not self.duration / self.control_period <= COUNT_LIMIT:
+            raise table.error(
+                table.key("duration"), self.duration,
+                f"{self.duration / self.control_period:.3g} controller samples of "
+                f"{self.control_period:g} s: too many to count",
+            )  # fmt: skip
 
 
 # --------------------------------------------------------------------------- [actuator]
@@ -341,6 +370,27 @@ class SensorSection(Section):
         0.0, doc="angle quantisation step", unit="deg", minimum=0.0, strict=False
     )
 
+    def check(self, table: Table, context: Context) -> None:
+        """The angle noise and the quantisation step are narrower than every joint's range.
+
+        A standard deviation or a step as wide as a controlled joint's whole range leaves
+        nothing of the angle to measure.
+        """
+        arm = context["arm"]
+        ranges = {}
+        for joint in arm.controlled:
+            low, high = arm.model.joints[arm.model.joint_index(joint)].paper_limits
+            ranges[joint] = high - low
+        narrowest = min(ranges, key=ranges.__getitem__)
+        for name in ("noise", "quantisation"):
+            value = getattr(self, name)
+            if value >= ranges[narrowest]:
+                raise table.error(
+                    table.key(name), value,
+                    f"must be smaller than the range of joint {narrowest!r}, "
+                    f"{ranges[narrowest]:g} deg: the sensor would measure nothing",
+                )  # fmt: skip
+
 
 @dataclass(frozen=True, eq=False, kw_only=True)
 class MetricsSection(Section):
@@ -362,8 +412,9 @@ class MetricsSection(Section):
     )
 
     def check(self, table: Table, context: Context) -> None:
-        """The window lies within the run; the steady-state window is shorter than the run."""
-        duration = context["simulation"].duration
+        """Both windows lie within the run and hold at least two controller samples."""
+        simulation = context["simulation"]
+        duration, period = simulation.duration, simulation.control_period
         start, end = self.window
         if not 0.0 <= start < end <= duration + 1e-9:
             raise table.error(
@@ -371,9 +422,19 @@ class MetricsSection(Section):
                 list(self.window),
                 f"expected 0 <= start < end <= duration = {duration:g} s",
             )
+        if end - start < period * (1.0 - 1e-9):
+            raise table.error(
+                table.key("window"), list(self.window),
+                f"shorter than one controller period ({period:g} s): it must hold two samples",
+            )  # fmt: skip
         if self.steady_window >= duration:
             raise table.error(
                 table.key("steady_window"),
                 self.steady_window,
                 f"must be shorter than duration {duration:g} s",
             )
+        if self.steady_window < period * (1.0 - 1e-9):
+            raise table.error(
+                table.key("steady_window"), self.steady_window,
+                f"shorter than one controller period ({period:g} s): it must hold two samples",
+            )  # fmt: skip

@@ -4,21 +4,24 @@
 asked for recorded so that :meth:`Table.finish` rejects the others (suggesting the nearest
 valid key), and every error a :class:`~uvms_dyn.errors.ScenarioError` naming where the value
 came from (:class:`Sources`: the file, or the ``--set`` override that set it), the dotted key
-and the value. :func:`toml_text` writes plain data with ``tomli-w``, refusing what no key
-would read back (nan, inf, other types).
+and the value. :func:`read_toml` reads a file, every failure (unreadable, not UTF-8, not
+TOML) one such error naming the file; :func:`toml_text` writes plain data with ``tomli-w``,
+refusing what no key would read back (nan, inf, other types).
 """
 
 from __future__ import annotations
 
 import math
+import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import tomli_w
 
-from uvms_dyn.errors import ScenarioError, did_you_mean
+from uvms_dyn.errors import ScenarioError, UvmsError, did_you_mean
 
 REQUIRED: Any = object()
 """Default of a key that has none: the key must be given."""
@@ -165,6 +168,36 @@ class Table:
                     f"{self.sources.where(self.key(name))}: unknown key {self.key(name)!r}"
                     f"{hint}; valid keys here: {[self.key(k) for k in self.known]}"
                 )
+
+
+def read_toml(path: Path, error: type[UvmsError] = ScenarioError) -> dict[str, Any]:
+    """The top-level table of a TOML file; every way of failing is one ``error`` naming it.
+
+    Args:
+        path: The file.
+        error: The :class:`~uvms_dyn.errors.UvmsError` subclass raised.
+
+    Raises:
+        UvmsError: (of class ``error``) the file cannot be read (a directory, no
+            permission), is not UTF-8 (the message gives the first bad byte and its line),
+            or is not TOML (the parser's line and column).
+    """
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise error(f"{path}: cannot read the file: {exc.strerror or exc}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise error(
+            f"{path}: not UTF-8 text: byte 0x{raw[exc.start]:02x} at line {line} "
+            f"(offset {exc.start}); save the file as UTF-8"
+        ) from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{path}: malformed TOML: {exc}") from None
 
 
 def toml_text(data: Mapping[str, Any]) -> str:

@@ -310,6 +310,9 @@ def _gauss_markov(params: Mapping[str, Any]) -> GaussMarkovCurrent:
         unknown = sorted(set(entry) - set(valid))
         if unknown:
             raise InputError(f"gauss_markov {name}: unknown parameter(s) {unknown}; valid: {valid}")
+        for key, value in entry.items():
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise InputError(f"gauss_markov {name}.{key}: expected a number, got {value!r}")
         processes[name] = GaussMarkovParams(**{k: float(v) for k, v in entry.items()})
     rest = {k: v for k, v in params.items() if k not in processes}
     return GaussMarkovCurrent(**processes, **rest)
