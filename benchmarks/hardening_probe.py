@@ -51,8 +51,14 @@ MEMORY_CAP = 6 * 2**30
 memory fails to allocate instead."""
 
 
+SIGINT_IGNORED = False
+"""Start the commands with SIGINT ignored, as a shell's background job is (``--sigint-ignored``);
+else with the default disposition, as a terminal's foreground command is."""
+
+
 def _capped() -> None:
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY_CAP, MEMORY_CAP))
+    signal.signal(signal.SIGINT, signal.SIG_IGN if SIGINT_IGNORED else signal.SIG_DFL)
 
 
 def _mutations():
@@ -100,7 +106,7 @@ def fuzz(kind: str, inputs: int, seed: int) -> list[dict]:
             except UvmsError as exc:
                 detail = str(exc)
                 outcome = "clean" if "\n" not in detail else "traceback"
-            except Exception as exc:  # noqa: BLE001 - counting every other exception is the point
+            except Exception as exc:
                 outcome, detail = "traceback", f"{type(exc).__name__}: {exc}"
             finally:
                 signal.alarm(0)
@@ -146,7 +152,6 @@ def cli_cases(folder: Path) -> list[tuple[str, list[str], str]]:
     for name, content in files.items():
         (folder / name).write_bytes(content)
     (folder / "a_directory.toml").mkdir(exist_ok=True)
-    gm = ["--set", "water.current.model=gauss_markov"]
     cases = [
         ("plant_step = 1e-300", ["run", "paper_step1", "--duration", "1", "--set",
                                  "simulation.plant_step=1e-300"], "bad"),
@@ -341,11 +346,11 @@ def probe_signals(folder: Path) -> list[dict]:
 
     # Ctrl-C in the loop: the partial record is kept
     work = Path(tempfile.mkdtemp(dir=folder))
-    process = _start(["run", "paper_sine", "--duration", "3000", "--out", "out"], work)
+    process = _start(["run", "paper_sine", "-c", "pid", "--duration", "3000", "--out", "out"], work)
     time.sleep(6.0)
     process.send_signal(signal.SIGINT)
     status, err = _finish(process)
-    kept = _loadable(work / "out" / "asmc_pid_fat")
+    kept = _loadable(work / "out" / "pid")
     record("Ctrl-C in the loop", _interrupt_outcome(status, err, kept),
            f"{status}, partial record kept: {kept}: {err.strip()[-200:]}")
 
@@ -366,7 +371,8 @@ def probe_signals(folder: Path) -> list[dict]:
     time.sleep(8.0)
     process.send_signal(signal.SIGINT)
     status, err = _finish(process)
-    record("Ctrl-C in reproduce", _interrupt_outcome(status, err), f"{status}: {err.strip()[-200:]}")
+    detail = f"{status}: {err.strip()[-200:]}"
+    record("Ctrl-C in reproduce", _interrupt_outcome(status, err), detail)
 
     # SIGKILL while the run directory is staged, 4 times; then one more run into the parent
     left = 0
@@ -376,8 +382,9 @@ def probe_signals(folder: Path) -> list[dict]:
         process = _start(["run", "paper_step1", "--duration", "20", "--out", "out", "--figure"],
                          work)  # fmt: skip
 
-        def staging() -> bool:
-            return out.is_dir() and any(p.name.startswith(".") for p in out.iterdir())
+        def staging(before: int = left) -> bool:
+            hidden = [p for p in out.iterdir() if p.name.startswith(".")] if out.is_dir() else []
+            return len(hidden) > before
 
         _wait_for(staging, TIMEOUT, 0.001)
         process.kill()
@@ -394,8 +401,9 @@ def probe_signals(folder: Path) -> list[dict]:
 
     # --out EXISTING: refused before the simulation?
     work = Path(tempfile.mkdtemp(dir=folder))
-    (work / "out" / "asmc_pid_fat").mkdir(parents=True)
-    result = run_command(["run", "paper_sine", "--duration", "300", "--out", "out"], work)
+    (work / "out" / "pid").mkdir(parents=True)
+    result = run_command(["run", "paper_sine", "-c", "pid", "--duration", "300", "--out", "out"],
+                         work)  # fmt: skip
     quick = result["seconds"] < 8.0
     outcome = classify(result, "bad")
     record("--out EXISTING refused before the simulation",
@@ -410,13 +418,12 @@ def probe_paths(folder: Path) -> list[dict]:
     work = Path(tempfile.mkdtemp(dir=folder)) / "inner"
     work.mkdir()
     data = tomllib.loads((ROOT / "scenarios/paper_sine.toml").read_text())
-    data["name"] = "../escaped"
+    data["name"] = "x/../../escaped"
     (work / "escape.toml").write_text(tomli_w.dumps(data))
     result = run_command(["bounds", "escape.toml", "--duration", "3"], work)
-    escaped = any(p.name.startswith("bounds_..") or "escaped" in p.name
-                  for p in work.parent.iterdir())  # fmt: skip
+    escaped = any("escaped" in p.name for p in work.parent.iterdir())
     outcome = "silent" if escaped else classify(result, "good")
-    cases.append({"case": "scenario name '../escaped' and uvms bounds", "outcome": outcome,
+    cases.append({"case": "scenario name 'x/../../escaped' and uvms bounds", "outcome": outcome,
                   "detail": f"status {result['status']}, written outside: {escaped}"})
     previous = os.umask(0o022)
     try:
@@ -446,7 +453,11 @@ def main() -> None:
     parser.add_argument("--campaign-inputs", type=int, default=300, help="campaign mutations")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", type=Path, help="write every case here")
+    parser.add_argument("--sigint-ignored", action="store_true",
+                        help="start every command with SIGINT ignored (a background job)")
     args = parser.parse_args()
+    global SIGINT_IGNORED
+    SIGINT_IGNORED = args.sigint_ignored
     results = {}
     with tempfile.TemporaryDirectory() as scratch:
         folder = Path(scratch)

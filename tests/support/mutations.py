@@ -4,8 +4,8 @@
 by a ``random.Random`` (so that the hardening probe and the hypothesis suite, which hands
 out seeded ``Random`` instances, share one engine): byte edits (any byte, non-UTF-8
 included), or edits of the parsed data written back as TOML (a value replaced by one of
-:data:`ODD_VALUES`, by itself as a string, a list or a table, or scaled by a power of ten, a key deleted, misspelt or added, a table
-replaced by a value, one of the ``extra`` keys set).
+:data:`ODD_VALUES`, by itself as a string, a list or a table, or scaled by a power of
+ten; a key deleted, misspelt or added; a table replaced by a value; an ``extra`` key set).
 """
 
 from __future__ import annotations

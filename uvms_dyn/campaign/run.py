@@ -53,6 +53,7 @@ def run_campaign(
     resume: bool = False,
     keep_records: bool = False,
     arm: str | Path | None = None,
+    allow_large: bool = False,
     *,
     retries: int = 1,
     progress: bool | None = None,
@@ -68,6 +69,7 @@ def run_campaign(
         resume: Continue the campaign stored in ``out``.
         keep_records: Also write each run's record under ``out/records/<task key>``.
         arm: A shipped arm's name or a URDF replacing every scenario's arm.
+        allow_large: Lift the resource limits every run is checked against first.
         retries: Extra attempts of a run that raised.
         progress: Progress bar on stderr (default: when stderr is a terminal).
         resamples: Bootstrap resamples of every interval.
@@ -77,7 +79,7 @@ def run_campaign(
             (nothing is written then).
         CampaignInterrupted: Ctrl-C; the finished runs are stored and tabled.
     """
-    campaign = load_campaign(file, arm)
+    campaign = load_campaign(file, arm, allow_large)
     tasks = plan.tasks(campaign, keep_records)
     directory = Path(out)
     with dask_client(jobs, scheduler) as client:

@@ -42,6 +42,7 @@ from uvms_control import controller_names, preset_params
 from uvms_dyn import assets
 from uvms_dyn.campaign import adapter
 from uvms_dyn.errors import CampaignError, UvmsError, did_you_mean
+from uvms_dyn.experiment.limits import check_limits
 from uvms_dyn.experiment.tomlio import read_toml
 
 TOP_KEYS = (
@@ -237,16 +238,24 @@ def resolve_campaign(path: str | Path) -> Path:
     return candidate
 
 
-def load_campaign(path: str | Path, arm: str | Path | None = None) -> Campaign:
+def load_campaign(
+    path: str | Path, arm: str | Path | None = None, allow_large: bool = False
+) -> Campaign:
     """Read and validate a campaign file; every key is checked against every scenario.
+
+    Every scenario, and every scenario with one perturbation at an extreme or one sweep
+    value, is also checked against the resource limits of
+    :mod:`uvms_dyn.experiment.limits` (unless ``allow_large``).
 
     Args:
         path: A TOML file, or the name of a shipped campaign.
         arm: ``--arm``: a shipped arm's name or a URDF path replacing the scenarios' arm.
+        allow_large: Lift the resource limits.
 
     Raises:
         CampaignError: a missing or malformed file, an unknown key (with the nearest
-            valid key), a bad value, or a key or value a scenario rejects.
+            valid key), a bad value, a key or value a scenario rejects, or a run beyond a
+            resource limit.
     """
     file = resolve_campaign(path)
     data = read_toml(file, CampaignError)
@@ -274,6 +283,7 @@ def load_campaign(path: str | Path, arm: str | Path | None = None) -> Campaign:
             ref = adapter.scenario_reference(text, file.parent)
             arm_override = [adapter.override("arm.urdf", str(arm_path))] if arm_path else []
             scenario = adapter.check(ref, arm_override, duration)
+            check_limits(scenario, allow_large)
         except UvmsError as exc:
             raise where.error("scenario", text, str(exc)) from None
         listed = list(scenario.controllers.names)
@@ -314,7 +324,7 @@ def load_campaign(path: str | Path, arm: str | Path | None = None) -> Campaign:
         sweep=sweep,
         arm=arm_path,
     )
-    _check_keys(campaign, where)
+    _check_keys(campaign, where, allow_large)
     return campaign
 
 
@@ -499,7 +509,7 @@ def _sweep(data: Mapping[str, Any], where: _Where) -> Sweep | None:
     return Sweep(keys, None, tuple(bounds), points)
 
 
-def _check_keys(campaign: Campaign, where: _Where) -> None:
+def _check_keys(campaign: Campaign, where: _Where, allow_large: bool) -> None:
     """Apply every perturbation's extremes and every sweep value to every scenario."""
     sweep = campaign.sweep
     swept: list[tuple[str, Any]] = []
@@ -516,6 +526,7 @@ def _check_keys(campaign: Campaign, where: _Where) -> None:
             trials += [(label, perturbation.key, v) for v in perturbation.extremes(index)]
         for label, key, value in trials:
             try:
-                adapter.check(ref, [*base, adapter.override(key, value)], campaign.duration)
+                trial = adapter.check(ref, [*base, adapter.override(key, value)], campaign.duration)
+                check_limits(trial, allow_large)
             except UvmsError as exc:
                 raise where.error(label, value, str(exc)) from None

@@ -8,27 +8,40 @@ error bound against the true H (:mod:`.bounds`); ``uvms view`` replays a run or 
 scenario live in the browser (:mod:`.view`); ``uvms campaign FILE`` runs a Monte Carlo
 study or sweep on Dask with paired statistics (:mod:`.campaign`). Each module adds its sub-parser
 (``add_parser``) and runs it (``execute``); options shared by several are in
-:mod:`.common`. Every sub-command turns a
-:class:`~uvms_dyn.errors.UvmsError` into a one-line message on stderr and exit status 2;
-anything else is a bug and keeps its traceback.
+:mod:`.common`. Every sub-command turns a :class:`~uvms_dyn.errors.UvmsError` (and a
+bad argument, and memory that runs out) into a one-line message on stderr and exit
+status 2, and Ctrl-C, wherever it comes, into one line and exit status 130; anything
+else is a bug and keeps its traceback. Ctrl-C works even when the parent process
+ignores SIGINT: :func:`main` restores Python's handler first.
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 from uvms_dyn.cli import bounds, campaign, model, reproduce, run, view
 from uvms_dyn.errors import UvmsError
 
 COMMANDS = (model, run, reproduce, bounds, campaign, view)
 """The sub-command modules, in the order ``uvms --help`` lists them."""
+INTERRUPTED = 130
+"""Exit status after Ctrl-C (128 + SIGINT)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line (and a pointer to ``--help``)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of the ``uvms`` command."""
-    parser = argparse.ArgumentParser(prog="uvms", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="uvms", description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for command in COMMANDS:
         command.add_parser(commands)
@@ -37,9 +50,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``uvms`` command; return its exit status."""
-    args = build_parser().parse_args(argv)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    name = "uvms"
     try:
+        args = build_parser().parse_args(argv)
+        name = f"uvms {args.command}"
         return int(args.execute(args))
     except UvmsError as exc:
-        print(f"uvms {args.command}: error: {exc}", file=sys.stderr)
+        print(f"{name}: error: {exc}", file=sys.stderr)
         return 2
+    except MemoryError:
+        print(f"{name}: error: out of memory (see --allow-large and the limits in "
+              "docs/errors.md)", file=sys.stderr)  # fmt: skip
+        return 2
+    except KeyboardInterrupt:
+        print(f"{name}: interrupted (Ctrl-C)", file=sys.stderr)
+        return INTERRUPTED

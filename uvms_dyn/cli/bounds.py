@@ -47,44 +47,57 @@ def execute(args: argparse.Namespace) -> int:
     from uvms_dyn.analysis.bounds import DEFAULT_OMEGAS, analyse
     from uvms_dyn.analysis.output import write_bounds
     from uvms_dyn.analysis.summary import summary_text
+    from uvms_dyn.experiment.atomic import check_target, safe_name
 
     orders = parse_orders(args.orders)
-    omegas = parse_omegas(args.omegas) if args.omegas else list(DEFAULT_OMEGAS)
+    omegas = parse_omegas(args.omegas) if args.omegas is not None else list(DEFAULT_OMEGAS)
+    if args.out is not None:
+        check_target(Path(args.out), args.force)
     record, simulated = obtain_run(args)
     analysis = analyse(record, args.transient, orders, omegas)
-    out = args.out or f"bounds_{analysis.scenario}_{analysis.controller}"
+    out = args.out or safe_name(f"bounds_{analysis.scenario}_{analysis.controller}")
     path = write_bounds(analysis, out, force=args.force, record=record if simulated else None)
     print(summary_text(analysis))
     print(f"bounds written to {path}")
     return 0
 
 
+MAX_ORDER = 30
+"""Highest Legendre order of the best-fit sweep."""
+MAX_OMEGAS = 16
+"""Most basis frequencies of the best-fit sweep."""
+
+
 def parse_orders(text: str) -> list[int]:
-    """Orders from ``"1..12"`` (inclusive range), ``"2,4,6"`` or ``"4"``.
+    """Orders from ``"1..12"`` (inclusive range), ``"2,4,6"`` or ``"4"``, each 0 … MAX_ORDER.
 
     Raises:
-        InputError: anything else, or a negative order.
+        InputError: anything else, or an order out of range.
     """
     try:
         if ".." in text:
             low, high = (int(part) for part in text.split(".."))
-            orders = list(range(low, high + 1))
+            orders = [low, high] if low <= high else []  # the ends bound the whole range
         else:
             orders = [int(part) for part in text.split(",")]
     except ValueError:
         raise InputError(
             f"--orders {text!r}: expected FIRST..LAST, a list 2,4,6 or one order"
         ) from None
-    if not orders or min(orders) < 0:
-        raise InputError(f"--orders {text!r}: expected orders >= 0, at least one")
+    if not orders or min(orders) < 0 or max(orders) > MAX_ORDER:
+        raise InputError(
+            f"--orders {text!r}: expected at least one order, each from 0 to {MAX_ORDER}"
+        )
+    if ".." in text:
+        orders = list(range(orders[0], orders[1] + 1))
     return orders
 
 
 def parse_omegas(text: str) -> list[float]:
-    """Basis frequencies [rad/s] from ``"0.1,0.2"``.
+    """Basis frequencies [rad/s] from ``"0.1,0.2"`` (at most :data:`MAX_OMEGAS`).
 
     Raises:
-        InputError: not a comma-separated list of positive numbers.
+        InputError: not a comma-separated list of positive numbers (an empty one neither).
     """
     try:
         omegas = [float(part) for part in text.split(",")]
@@ -92,6 +105,8 @@ def parse_omegas(text: str) -> list[float]:
         raise InputError(f"--omegas {text!r}: expected numbers [rad/s] such as 0.1,0.2") from None
     if not all(math.isfinite(w) and w > 0.0 for w in omegas):
         raise InputError(f"--omegas {text!r}: every ω must be a finite number > 0 [rad/s]")
+    if len(omegas) > MAX_OMEGAS:
+        raise InputError(f"--omegas {text!r}: {len(omegas)} frequencies, at most {MAX_OMEGAS}")
     return omegas
 
 
@@ -117,6 +132,11 @@ def obtain_run(args: argparse.Namespace) -> tuple[RunRecord, bool]:
         if args.controller is not None and args.controller != record.controller:
             raise RunRecordError(
                 f"{args.target}: is a run of {record.controller!r}, not of -c {args.controller!r}"
+            )
+        if record.record_every != 1:
+            raise RunRecordError(
+                f"{args.target}: stores every {record.record_every}th sample only; the bound "
+                "analysis needs every controller sample (run it without --record-every)"
             )
         return record, False
     scenario = scenario_of(args.target, args)

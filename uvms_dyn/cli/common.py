@@ -29,8 +29,15 @@ def arm_overrides(arm: str | None) -> list[str]:
     return [f"arm.urdf={json.dumps(str(assets.arm_path(arm)))}"]
 
 
+def add_allow_large_argument(parser: argparse.ArgumentParser) -> None:
+    """Add ``--allow-large``: lift the resource limits of :mod:`uvms_dyn.experiment.limits`."""
+    parser.add_argument("--allow-large", action="store_true",
+                        help="run even beyond the resource limits (memory, plant steps per "
+                        "sample, dead-time FIFO; docs/errors.md)")  # fmt: skip
+
+
 def add_scenario_arguments(parser: argparse.ArgumentParser, prefix: str = "") -> None:
-    """Add ``--arm``, ``--duration S`` and the repeatable ``--set KEY=VALUE``.
+    """Add ``--arm``, ``--duration S``, the repeatable ``--set KEY=VALUE``, ``--allow-large``.
 
     The help of ``--duration`` and ``--set`` starts with ``prefix``.
     """
@@ -39,15 +46,23 @@ def add_scenario_arguments(parser: argparse.ArgumentParser, prefix: str = "") ->
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help=f"{prefix}scenario override, e.g. simulation.plant_step=0.0005 "
                         "(repeatable)")  # fmt: skip
+    add_allow_large_argument(parser)
 
 
-def scenario_of(target: str, args: argparse.Namespace) -> Scenario:
+def scenario_of(target: str, args: argparse.Namespace, record_every: int = 1) -> Scenario:
     """The scenario ``target`` (a file or a shipped name) with ``--set`` and ``--duration``.
 
+    Its run is checked against the resource limits (unless ``--allow-large``), storing every
+    ``record_every``-th sample.
+
     Raises:
-        ScenarioError: a missing file, an invalid value or override.
+        ScenarioError: a missing file, an invalid value or override, or a run beyond a limit.
     """
+    from uvms_dyn.experiment.limits import check_limits
     from uvms_dyn.experiment.scenario import load_scenario, with_duration
 
     scenario = load_scenario(target, [*arm_overrides(args.arm), *args.set])
-    return scenario if args.duration is None else with_duration(scenario, args.duration)
+    if args.duration is not None:
+        scenario = with_duration(scenario, args.duration)
+    check_limits(scenario, args.allow_large, record_every)
+    return scenario

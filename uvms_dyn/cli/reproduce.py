@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from uvms_dyn.cli.common import add_arm_argument, arm_overrides
+from uvms_dyn.cli.common import add_allow_large_argument, add_arm_argument, arm_overrides
 
 
 def add_parser(commands: Any) -> None:
@@ -22,13 +22,21 @@ def add_parser(commands: Any) -> None:
     parser.add_argument("--jobs", type=int, metavar="N",
                         help="worker processes (default: one per CPU core, at most 4)")
     add_arm_argument(parser)
+    add_allow_large_argument(parser)
     parser.set_defaults(execute=execute)  # fmt: skip
 
 
 def execute(args: argparse.Namespace) -> int:
-    """Run the experiments, write the report folder, print the report."""
+    """Check every run's limits, run the experiments, write the report folder, print it."""
+    from uvms_dyn.experiment.atomic import check_target
+    from uvms_dyn.experiment.limits import check_limits
+    from uvms_dyn.reproduce.experiments import PAPER_SCENARIOS, paper_scenario
     from uvms_dyn.reproduce.report import reproduce
 
+    check_target(Path(args.out), args.force)
+    for name in PAPER_SCENARIOS:
+        scenario = paper_scenario(name, args.quick, arm_overrides(args.arm))
+        check_limits(scenario, args.allow_large)
     text, _ = reproduce(
         args.out, quick=args.quick, force=args.force, jobs=args.jobs,
         overrides=arm_overrides(args.arm),

@@ -1,8 +1,11 @@
 """``uvms run SCENARIO [-c NAME …]``: run controllers on a scenario and print their metrics.
 
 Without ``-c`` the scenario's own controllers run. ``--out DIR`` writes one run directory
-per controller (``--figure`` adds ``run.png``, ``--html`` a standalone playback page). Exit
-status 0, 1 when a run diverged (its partial run is kept), 130 on Ctrl-C.
+per controller (``--figure`` adds ``run.png``, ``--html`` a standalone playback page, both
+after the run directory is in place); every run directory is checked before the first
+simulation starts. ``--record-every K`` stores every K-th sample (the metrics are still
+those of every sample). Exit status 0, 1 when a run diverged (its partial run is kept), 130
+on Ctrl-C (a finished run is kept, an interrupted one too when ``--out`` is given).
 """
 
 from __future__ import annotations
@@ -35,25 +38,33 @@ def add_parser(commands: Any) -> None:
                         help="also write run.png (angles and voltages) into each run directory")
     parser.add_argument("--html", action="store_true",
                         help="also write playback.html, a standalone page, into each run directory")
+    parser.add_argument("--record-every", type=int, default=1, metavar="K",
+                        help="store every K-th controller sample (metrics from every sample)")
     add_scenario_arguments(parser)
     parser.set_defaults(execute=execute)  # fmt: skip
 
 
 def execute(args: argparse.Namespace) -> int:
     """Run every controller; print the metrics of each completed run."""
+    from uvms_dyn.experiment.atomic import check_target
     from uvms_dyn.experiment.loop import simulate
     from uvms_dyn.experiment.record import write_run
 
-    scenario = scenario_of(args.scenario, args)
-    controllers = scenario.controller_names(args.controller or ())
+    if args.record_every < 1:
+        raise InputError(f"--record-every {args.record_every}: expected an integer >= 1")
     out = Path(args.out) if args.out else None
     if (args.html or args.figure) and out is None:
         option = "--html" if args.html else "--figure"
         raise InputError(f"{option} writes into each run directory: give --out DIR")
+    scenario = scenario_of(args.scenario, args, args.record_every)
+    controllers = scenario.controller_names(args.controller or ())
+    if out is not None:
+        for name in controllers:
+            check_target(out / name, args.force)
     diverged = False
     for name in controllers:
         try:
-            record = simulate(scenario, name, preset=args.preset)
+            record = simulate(scenario, name, preset=args.preset, record_every=args.record_every)
         except SimulationDiverged as exc:
             diverged = True
             print(f"{name}: {exc}", file=sys.stderr)

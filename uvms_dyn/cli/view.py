@@ -63,6 +63,10 @@ def execute(args: argparse.Namespace) -> int:
         if Path(args.target).is_dir():
             return view_run(args.target, args.html, speed, args.port)
         scenario = scenario_of(args.target, args)
+        if args.out is not None:
+            from uvms_dyn.experiment.atomic import check_target
+
+            check_target(Path(args.out), args.force)
         return view_live(scenario, args.controller, speed, html=args.html, out=args.out,
                          force=args.force, wait=not args.no_wait, port=args.port)  # fmt: skip
     except SimulationInterrupted as exc:

@@ -34,6 +34,15 @@ def _host() -> str:
     return re.sub(r"[^A-Za-z0-9_-]", "_", socket.gethostname()) or "host"
 
 
+def safe_name(text: str) -> str:
+    """``text`` as one plain file name: letters, digits and ``._-``, no leading dot.
+
+    For output names made of scenario or controller names, which must not leave their folder.
+    """
+    name = re.sub(r"[^A-Za-z0-9._-]", "_", text).lstrip(".")
+    return name or "unnamed"
+
+
 def staging_name(target: Path) -> str:
     """A fresh staging folder name for ``target``, owned by this process."""
     return f".{target.name}.staging.{_host()}.{os.getpid()}.{secrets.token_hex(4)}"

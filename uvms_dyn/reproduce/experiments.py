@@ -10,6 +10,7 @@ deterministic) and writes one run directory each.
 
 from __future__ import annotations
 
+import signal
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -101,6 +102,10 @@ def _run_one(
         return exc.record, str(exc)
 
 
+def _ignore_interrupts() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def run_experiments(
     out: Path,
     methods: Sequence[Method] = METHODS,
@@ -128,11 +133,16 @@ def run_experiments(
     """
     tasks = [(name, method) for name in PAPER_SCENARIOS for method in methods]
     if jobs > 1:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
+        # workers leave Ctrl-C to this process, which cancels the runs not started
+        with ProcessPoolExecutor(max_workers=jobs, initializer=_ignore_interrupts) as pool:
             futures = [
                 pool.submit(_run_one, name, m, quick, False, overrides) for name, m in tasks
             ]
-            results = [future.result() for future in futures]
+            try:
+                results = [future.result() for future in futures]
+            except KeyboardInterrupt:
+                pool.shutdown(wait=False, cancel_futures=True)
+                raise
     else:
         results = [_run_one(name, m, quick, progress, overrides) for name, m in tasks]
     outcomes: dict[tuple[str, str], RunOutcome] = {}
