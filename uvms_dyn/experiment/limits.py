@@ -144,8 +144,11 @@ def check_limits(scenario: Scenario, allow_large: bool = False, record_every: in
             parts += f", full-rate metric signals {size_text(found.metric_bytes)}"
         if found.other_bytes > 0.01 * found.memory:
             parts += f", FIFO and current {size_text(found.other_bytes)}"
+        key, value = "simulation.duration", simulation.duration
+        if found.other_bytes > found.record_bytes:  # a Gauss-Markov current sampled finely
+            key, value = "water.current.sample_time", scenario.water.current.params.get("sample_time")
         raise ScenarioError(
-            f"{where}: key 'simulation.duration' = {simulation.duration!r}: the run would hold "
+            f"{where}: key {key!r} = {value!r}: the run would hold "
             f"{size_text(found.memory)} ({parts}), more than {MEMORY_FRACTION:.0%} of the "
             f"{size_text(available)} of memory available; shorten it, store every K-th sample "
             f"with --record-every K (uvms run){lift}"

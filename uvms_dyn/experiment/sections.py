@@ -320,11 +320,18 @@ class CurrentSection(Section):
         return make_current(self.model, dict(self.params))
 
     def check(self, table: Table, context: Context) -> None:
-        """The plant accepts the parameters."""
+        """The plant accepts the parameters; a sampled current has countably many samples."""
         try:
-            self.build()
+            current = self.build()
         except InputError as exc:
             raise table.error(table.prefix.rstrip("."), dict(table.data), str(exc)) from None
+        sample_time = getattr(current, "sample_time", None)
+        duration = context["simulation"].duration
+        if sample_time is not None and not duration / sample_time <= COUNT_LIMIT:
+            raise table.error(
+                table.key("sample_time"), sample_time,
+                f"{duration / sample_time:.3g} current samples over the run: too many to count",
+            )  # fmt: skip
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
