@@ -202,7 +202,7 @@ def test_a_decimated_record_keeps_every_kth_sample_and_the_full_rate_metrics(tmp
     assert jsonable(decimated.metrics) == jsonable(full.metrics)  # NaN as None
     assert decimated.samples == -(-full.samples // 7) == 43
     for name in ARRAY_FIELDS:
-        if getattr(full, name).ndim and name not in ("joint_names", "controlled_joints"):
+        if name not in ("joint_names", "controlled_joints", "diverged", "status"):
             np.testing.assert_array_equal(getattr(decimated, name), getattr(full, name)[::7],
                                           err_msg=name)  # fmt: skip
     loaded = load_run(write_run(decimated, tmp_path / "run").path)
