@@ -51,7 +51,8 @@ def main() -> None:
     scenario = with_duration(load_scenario("paper_sine"), args.long)
     record = estimate(scenario).record_bytes
     kept = estimate(scenario, args.record_every)
-    print(f"peak RSS {args.short:g} s: {short / mib:.1f} MiB; {args.long:g} s: {long / mib:.1f} MiB")
+    print(f"peak RSS {args.short:g} s: {short / mib:.1f} MiB; "
+          f"{args.long:g} s: {long / mib:.1f} MiB")
     print(f"record arrays of {args.long:g} s: {record / mib:.1f} MiB")
     print(f"growth / record = {(long - short) / record:.3f} (limit 1.2)")
     print(f"--record-every {args.record_every}: peak RSS {decimated / mib:.1f} MiB, growth "

@@ -146,7 +146,8 @@ def check_limits(scenario: Scenario, allow_large: bool = False, record_every: in
             parts += f", FIFO and current {size_text(found.other_bytes)}"
         key, value = "simulation.duration", simulation.duration
         if found.other_bytes > found.record_bytes:  # a Gauss-Markov current sampled finely
-            key, value = "water.current.sample_time", scenario.water.current.params.get("sample_time")
+            key = "water.current.sample_time"
+            value = scenario.water.current.params.get("sample_time")
         raise ScenarioError(
             f"{where}: key {key!r} = {value!r}: the run would hold "
             f"{size_text(found.memory)} ({parts}), more than {MEMORY_FRACTION:.0%} of the "
