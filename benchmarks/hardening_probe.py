@@ -339,15 +339,16 @@ def probe_signals(folder: Path) -> list[dict]:
     # Ctrl-C during start-up (imports, scenario, compilation check)
     work = Path(tempfile.mkdtemp(dir=folder))
     process = _start(["run", "paper_step1", "--duration", "1"], work)
-    time.sleep(0.3)
+    time.sleep(1.0)  # in the imports and the scenario, before the loop
     process.send_signal(signal.SIGINT)
     status, err = _finish(process)
     record("Ctrl-C at start-up", _interrupt_outcome(status, err), f"{status}: {err.strip()[-200:]}")
 
     # Ctrl-C in the loop: the partial record is kept
     work = Path(tempfile.mkdtemp(dir=folder))
-    process = _start(["run", "paper_sine", "-c", "pid", "--duration", "3000", "--out", "out"], work)
-    time.sleep(6.0)
+    process = _start(["run", "paper_sine", "-c", "pid", "--duration", "20000", "--out", "out"],
+                     work)  # fmt: skip
+    time.sleep(15.0)  # well into the loop, also on a loaded machine
     process.send_signal(signal.SIGINT)
     status, err = _finish(process)
     kept = _loadable(work / "out" / "pid")
