@@ -27,7 +27,10 @@ so that a positive paper voltage drives the paper angle η_j = sign_j·q_j + off
 Logged at every controller sample (see :mod:`uvms_dyn.experiment.record`): the true
 state, the exact plant acceleration η̈ (ẏ at the sample under the command held over the
 following step, not a difference quotient), the command and the actuator torque,
-H_true = U − η̈ (eq. 4) and the controller's Ĥ, ρ̂, s.
+H_true = U − η̈ (eq. 4) and the controller's Ĥ, ρ̂, s. The record is the log itself, or
+every K-th sample of it with the metrics still from every sample (``record_every``;
+:mod:`uvms_dyn.experiment.recorder`). Chunks hold at most :data:`MAX_CHUNK_STEPS` plant
+steps, so that their current tables stay small.
 
 A run stops with :class:`~uvms_dyn.errors.SimulationDiverged` when the state becomes
 non-finite, a joint leaves its limits by more than ``simulation.divergence_margin``
