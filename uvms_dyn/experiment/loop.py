@@ -13,9 +13,10 @@ One run of a :class:`~uvms_dyn.experiment.scenario.Scenario` with one controller
 Everything but the controller runs compiled (:mod:`uvms_dyn.experiment.kernel`, on the
 plant of :class:`~uvms_dyn.plant.compiled.CompiledPlant`). A controller with a compiled
 law (``ctrl.compiled_law``: the built-in ``pid``, ``smc``, ``asmc_pid_fat``,
-``fat_zirkohi``) runs inside the kernel too, in chunks of samples of about
-:data:`CHUNK_SECONDS` of wall time each (control comes back between chunks for Ctrl-C,
-the progress bar and a live view); any other controller (``computed_torque``, a user's)
+``fat_zirkohi``) runs inside the kernel too, in chunks of at most :data:`CHUNK_STEPS`
+plant steps (tens of milliseconds; control comes back between chunks for Ctrl-C, the
+progress bar and a live view); the chunks do not depend on the wall time, so that a seed
+gives the same record on a busy machine. Any other controller (``computed_torque``, a user's)
 is called from Python once per sample between the kernel's two phases. Both paths run
 the same compiled phases, so they give the same record.
 
@@ -29,8 +30,7 @@ state, the exact plant acceleration η̈ (ẏ at the sample under the command he
 following step, not a difference quotient), the command and the actuator torque,
 H_true = U − η̈ (eq. 4) and the controller's Ĥ, ρ̂, s. The record is the log itself, or
 every K-th sample of it with the metrics still from every sample (``record_every``;
-:mod:`uvms_dyn.experiment.recorder`). Chunks hold at most :data:`MAX_CHUNK_STEPS` plant
-steps, so that their current tables stay small.
+:mod:`uvms_dyn.experiment.recorder`).
 
 A run stops with :class:`~uvms_dyn.errors.SimulationDiverged` when the state becomes
 non-finite, a joint leaves its limits by more than ``simulation.divergence_margin``
@@ -44,7 +44,6 @@ from __future__ import annotations
 
 import math
 import sys
-import time
 from collections.abc import Callable
 from typing import Any
 
@@ -77,14 +76,10 @@ Observer = Callable[[float, np.ndarray, np.ndarray], None]
 
 PROGRESS_MIN_DURATION = 5.0
 """Runs shorter than this (simulated seconds) show no progress bar unless asked."""
-CHUNK_SECONDS = 0.05
-"""Wall time [s] a chunk of compiled samples aims at (control returns between chunks)."""
-FIRST_CHUNK = 50
-"""Samples of the first chunk, before its wall time is known."""
+CHUNK_STEPS = 2**13
+"""Plant steps per chunk of compiled samples (a current table of 96 bytes a step)."""
 OBSERVED_CHUNK_SECONDS = 0.1
 """Simulated time [s] per chunk while an observer (a live view) watches."""
-MAX_CHUNK_STEPS = 2**16
-"""Most plant steps per chunk (the chunk's current table: 96 bytes a step)."""
 
 
 class _Run:
@@ -337,17 +332,14 @@ def simulate(
     use_law = compiled and getattr(ctrl, "compiled_law", None) is not None
     period = simulation.control_period
     recorder = run.recorder
-    # a chunk's current table holds max(substeps, 1) rows per sample: bound it
-    largest = max(1, min(recorder.pending_limit, MAX_CHUNK_STEPS // max(simulation.substeps, 1)))
-    chunk = min(FIRST_CHUNK, largest)
+    chunk = max(1, min(recorder.pending_limit, CHUNK_STEPS // max(simulation.substeps, 1)))
     if observer is not None:
-        chunk = max(1, min(round(OBSERVED_CHUNK_SECONDS / period), largest))
+        chunk = max(1, min(round(OBSERVED_CHUNK_SECONDS / period), chunk))
     failure: str | None = None
     interrupted = False
     k = 0
     try:
         while k < run.samples:
-            start = time.perf_counter()
             if use_law:
                 status, stop, joint = run.run_compiled(k, min(k + chunk, run.samples))
             else:
@@ -366,9 +358,6 @@ def simulate(
             if status != kernel.OK:
                 failure = run.failure(status, stop, joint)
                 break
-            if use_law and observer is None:
-                per_sample = (time.perf_counter() - start) / (stop - k)
-                chunk = int(min(max(CHUNK_SECONDS / max(per_sample, 1e-9), 1), largest))
             k = stop
     except KeyboardInterrupt:
         interrupted = True
