@@ -9,7 +9,7 @@ import pytest
 
 from uvms_dyn.assets import SCENARIO_DIR
 from uvms_dyn.cli import bounds, main
-from uvms_dyn.errors import InputError
+from uvms_dyn.errors import InputError, SimulationInterrupted
 from uvms_dyn.experiment.record import load_run
 from uvms_dyn.experiment.tomlio import toml_text
 
@@ -121,3 +121,13 @@ def test_bounds_refuses_a_decimated_record(tmp_path, capsys):
                  str(out), "--record-every", "4"]) == 0  # fmt: skip
     assert main(["bounds", str(out / "asmc_pid_fat")]) == 2
     assert "stores every 4th sample only" in capsys.readouterr().err
+
+
+def test_a_run_interrupted_inside_another_command_is_130(monkeypatch, capsys):
+    def interrupted(*args, **kwargs):
+        raise SimulationInterrupted("paper_sine / pid: stopped by Ctrl-C at t = 0.000 s")
+
+    monkeypatch.setattr("uvms_dyn.experiment.loop.simulate", interrupted)
+    assert main(["bounds", "paper_sine", "-c", "pid", "--duration", "2"]) == 130
+    err = one_line_error(capsys, "bounds")
+    assert err.startswith("uvms bounds: interrupted (Ctrl-C): paper_sine / pid: stopped")

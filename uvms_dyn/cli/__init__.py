@@ -24,7 +24,7 @@ from collections.abc import Sequence
 from typing import NoReturn
 
 from uvms_dyn.cli import bounds, campaign, model, reproduce, run, view
-from uvms_dyn.errors import UvmsError
+from uvms_dyn.errors import CampaignInterrupted, SimulationInterrupted, UvmsError
 
 COMMANDS = (model, run, reproduce, bounds, campaign, view)
 """The sub-command modules, in the order ``uvms --help`` lists them."""
@@ -56,6 +56,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
         name = f"uvms {args.command}"
         return int(args.execute(args))
+    except (SimulationInterrupted, CampaignInterrupted) as exc:  # Ctrl-C, the work kept
+        print(f"{name}: interrupted (Ctrl-C): {exc}", file=sys.stderr)
+        return INTERRUPTED
     except UvmsError as exc:
         print(f"{name}: error: {exc}", file=sys.stderr)
         return 2
