@@ -346,7 +346,7 @@ def probe_signals(folder: Path) -> list[dict]:
 
     # Ctrl-C in the loop: the partial record is kept
     work = Path(tempfile.mkdtemp(dir=folder))
-    process = _start(["run", "paper_sine", "-c", "pid", "--duration", "20000", "--out", "out"],
+    process = _start(["run", "paper_sine", "-c", "pid", "--duration", "5000", "--out", "out"],
                      work)  # fmt: skip
     time.sleep(15.0)  # well into the loop, also on a loaded machine
     process.send_signal(signal.SIGINT)

@@ -23,11 +23,10 @@ METRIC_FIELDS = ("t", "eta", "eta_measured", "eta_des", "U", "H_hat", "eta_ddot"
 
 
 def _log(rows: int, nv: int, n: int) -> RunLog:
-    return RunLog(
-        np.empty(rows),
-        *(np.empty((rows, nv)) for _ in range(4)),
-        *(np.full((rows, n), np.nan) for _ in range(13)),
-    )
+    # not filled: the loop writes every field of a row (NaN where a controller has no
+    # estimate), and only written rows are read, so pages are touched as the run goes
+    return RunLog(np.empty(rows), *(np.empty((rows, nv)) for _ in range(4)),
+                  *(np.empty((rows, n)) for _ in range(13)))  # fmt: skip
 
 
 class Recorder:
