@@ -492,4 +492,5 @@ def test_the_fft_correlation_is_scipys():
     rng = np.random.default_rng(5)
     x, y, shifts = rng.normal(size=500), rng.normal(size=500), np.arange(120)
     theirs = signal.correlate(y, x, mode="full", method="fft")[499 + shifts]
-    np.testing.assert_allclose(metrics.tracking._correlation(x, y, shifts), theirs, rtol=0, atol=1e-12)
+    ours = metrics.tracking._correlation(x, y, shifts)
+    np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-12)
