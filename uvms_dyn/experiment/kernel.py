@@ -32,7 +32,7 @@ import numpy as np
 from numba import njit
 from uvms_control.laws import law_step
 
-from uvms_dyn.plant.kernels.advance import advance_sample
+from uvms_dyn.plant.kernels.advance import advance_sample, sample_scratch
 
 OK = 0
 """The sample went through."""
@@ -248,10 +248,27 @@ def measure(c, state, noise, t, m):
 
 @njit(cache=True)
 def apply(tables, c, state, m, log, k, t, u, saturation, s, H_hat, rho_hat, currents, last):
+    """Phase 3 of sample k at t [s], with scratch arrays of its own: :func:`apply_with`.
+
+    The per-sample Python path calls this; :func:`run_samples` allocates its scratch once
+    per chunk and calls :func:`apply_with`. Arguments and return as :func:`apply_with`.
+    """
+    _, tree, inertia, _, _, link_ints, link_values, _, _ = tables
+    scratch = sample_scratch(tree, inertia, link_ints, link_values, c.signs.shape[0])
+    return apply_with(
+        tables, scratch, c, state, m, log, k, t, u, saturation, s, H_hat, rho_hat, currents, last
+    )
+
+
+@njit(cache=True)
+def apply_with(
+    tables, scratch, c, state, m, log, k, t, u, saturation, s, H_hat, rho_hat, currents, last
+):
     """Phase 3 of sample k at t [s]: bookkeeping, hold, log row k, advance the plant.
 
     Args:
         tables: The plant tables of :class:`~uvms_dyn.plant.compiled.CompiledPlant`.
+        scratch: :func:`~uvms_dyn.plant.kernels.advance.sample_scratch` of the tables.
         c: :class:`LoopConstants`.
         state: :class:`LoopState`, updated.
         m: This sample's :class:`Measurement`.
@@ -311,7 +328,7 @@ def apply(tables, c, state, m, log, k, t, u, saturation, s, H_hat, rho_hat, curr
     torque = np.empty(nv)
     _, _, head = advance_sample(
         chain, tree, inertia, armature, gravity, link_ints, link_values, strips, actuators,
-        y, command, state.buffer, state.head[0], state.delays, currents, c.method, c.h,
+        scratch, y, command, state.buffer, state.head[0], state.delays, currents, c.method, c.h,
         0 if last else c.substeps, delayed, rate, torque,
     )  # fmt: skip
     state.head[0] = head
@@ -369,6 +386,8 @@ def run_samples(tables, c, state, m, log, law, k0, k1, last, noise, currents):
     H_hat = np.empty(n)
     rho_hat = np.empty(n)
     rows = max(c.substeps, 1)
+    _, tree, inertia, _, _, link_ints, link_values, _, _ = tables
+    scratch = sample_scratch(tree, inertia, link_ints, link_values, c.signs.shape[0])
     for k in range(k0, k1):
         i = k - k0
         t = k * c.period
@@ -385,8 +404,8 @@ def run_samples(tables, c, state, m, log, law, k0, k1, last, noise, currents):
             value = min(max(unsaturated[j], -c.control_u_max[j]), c.control_u_max[j])
             u[j] = value
             saturation[j] = np.sign(unsaturated[j] - value)
-        status, joint = apply(
-            tables, c, state, m, log, k, t, u, saturation, s, H_hat, rho_hat,
+        status, joint = apply_with(
+            tables, scratch, c, state, m, log, k, t, u, saturation, s, H_hat, rho_hat,
             currents[i * rows : (i + 1) * rows], k == last,
         )  # fmt: skip
         if status != OK:

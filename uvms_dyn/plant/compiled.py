@@ -66,6 +66,8 @@ class CompiledPlant:
             link_values, strips, actuators) in the order every kernel of
             :mod:`uvms_dyn.plant.kernels.plant` and :mod:`uvms_dyn.plant.kernels.advance`
             takes them.
+        scratch: The scratch arrays of :meth:`advance`
+            (:func:`~uvms_dyn.plant.kernels.advance.sample_scratch`), allocated once.
     """
 
     def __init__(self, plant: ActuatedPlant, method: str = "rk4"):
@@ -88,6 +90,9 @@ class CompiledPlant:
             link_values,
             strips,
             actuators,
+        )
+        self.scratch = advance_kernels.sample_scratch(
+            tree, rigid.inertia, link_ints, link_values, self.nv
         )
 
     def derivative(self, t: float, y: np.ndarray, command: np.ndarray) -> np.ndarray:
@@ -137,6 +142,7 @@ class CompiledPlant:
         torque = np.empty(self.nv)
         status, steps, delay_line.head = advance_kernels.advance_sample(
             *self.tables,
+            self.scratch,
             y,
             command,
             delay_line.buffer,

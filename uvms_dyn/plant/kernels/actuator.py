@@ -23,7 +23,7 @@ A_VELOCITY_SCALE = 10  # [rad/s]
 ACTUATOR_WIDTH = 11
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def actuator_into(actuators, state, command, velocity, torque, rate):
     """Write each joint's torque τ [N m] and state rate ẋ into ``torque`` and ``rate``, (nv,)."""
     nv = state.shape[0]
@@ -64,7 +64,7 @@ def actuator_into(actuators, state, command, velocity, torque, rate):
             )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def damping_into(actuators, state, command, velocity, out):
     """Write each joint's actuator damping D_j = −∂τ_j/∂q̇_j [N m s/rad] into ``out``, (nv,).
 

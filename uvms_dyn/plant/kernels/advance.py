@@ -22,19 +22,20 @@ Layouts: :mod:`uvms_dyn.plant.kernels` and :mod:`uvms_dyn.plant.kernels.rigid`.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
-from uvms_dyn.plant.kernels import rosenbrock
+from uvms_dyn.plant.kernels import rk4, rosenbrock
 from uvms_dyn.plant.kernels.delay import delay_push_into
-from uvms_dyn.plant.kernels.plant import derivative_into, workspace
+from uvms_dyn.plant.kernels.plant import Workspace, derivative_into, workspace
 
 RK4 = 0
 """Method code of the classical fourth-order Runge–Kutta step."""
 ROSENBROCK = 1
 """Method code of the ROS34PW2 Rosenbrock-W step with the actuator damping implicit."""
-STAGE_TIMES = np.array([[0.0, 0.5, 0.5, 1.0], rosenbrock.STAGE_TIMES])
+STAGE_TIMES = np.array([rk4.STAGE_TIMES, rosenbrock.STAGE_TIMES])
 """Stage times as fractions of the step, per method code, shape (2, 4)."""
 
 STATUS_OK = 0
@@ -43,7 +44,59 @@ STATUS_NON_FINITE = 1
 """A plant step produced a non-finite state; the sample stopped after it."""
 
 
+class SampleScratch(NamedTuple):
+    """Scratch arrays of :func:`advance_sample`, allocated once by :func:`sample_scratch`.
+
+    Attributes:
+        work: The plant evaluation's :class:`~uvms_dyn.plant.kernels.plant.Workspace`.
+        stages: The four stage slopes (RK4) or increments (Rosenbrock), shape (4, 3 nv).
+        stage: A stage state, shape (3 nv,).
+        force: ẏ at a stage, shape (3 nv,).
+        rate: ẏ at the start of a plant step, shape (3 nv,).
+        torque: The actuator torque there [N m | N], shape (nv,).
+        delayed: The delayed command of a plant step [V], shape (nv,).
+        damping: The actuator damping D at the start of a Rosenbrock step, shape (nv,).
+        mass: M at the start of a Rosenbrock step, shape (nv, nv).
+        matrix: The Cholesky factor of M + hγD, shape (nv, nv).
+        rhs: A Rosenbrock stage's right-hand side, shape (nv,).
+    """
+
+    work: Workspace
+    stages: np.ndarray
+    stage: np.ndarray
+    force: np.ndarray
+    rate: np.ndarray
+    torque: np.ndarray
+    delayed: np.ndarray
+    damping: np.ndarray
+    mass: np.ndarray
+    matrix: np.ndarray
+    rhs: np.ndarray
+
+
 @njit(cache=True)
+def sample_scratch(tree, inertia, link_ints, link_values, nv):
+    """The :class:`SampleScratch` of the given tables (new arrays).
+
+    Arguments as :func:`~uvms_dyn.plant.kernels.plant.workspace`.
+    """
+    size = 3 * nv
+    return SampleScratch(
+        workspace(tree, inertia, link_ints, link_values, nv),
+        np.zeros((4, size)),
+        np.zeros(size),
+        np.zeros(size),
+        np.zeros(size),
+        np.zeros(nv),
+        np.zeros(nv),
+        np.zeros(nv),
+        np.zeros((nv, nv)),
+        np.zeros((nv, nv)),
+        np.zeros(nv),
+    )
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
 def advance_sample(
     chain,
     tree,
@@ -54,6 +107,7 @@ def advance_sample(
     link_values,
     strips,
     actuators,
+    scratch,
     y,
     command,
     buffer,
@@ -79,6 +133,7 @@ def advance_sample(
         link_values: Link parameters in the joint frames, shape (nl, LINK_WIDTH).
         strips: Strip offsets and cross-flow coefficients, shape (ns, 2).
         actuators: Actuator parameters, shape (nv, ACTUATOR_WIDTH).
+        scratch: :func:`sample_scratch` of the same tables (reused from sample to sample).
         y: State [q, q̇, x_act], shape (3 nv,), advanced in place.
         command: The held command U [V] (signed, joint order), shape (nv,).
         buffer: Dead-time FIFO, ring of past commands [V], shape (depth, nv), updated.
@@ -102,19 +157,8 @@ def advance_sample(
     nv = command.shape[0]
     size = y.shape[0]
     depth = buffer.shape[0]
-    work = workspace(tree, inertia, link_ints, link_values, nv)
-    k = np.empty((4, size))
-    stage = np.empty(size)
-    force = np.empty(size)
-    rate = np.empty(size)
-    torque = np.empty(nv)
-    delayed = np.empty(nv)
-    damping = np.empty(nv)
-    mass = np.empty((nv, nv))
-    matrix = np.empty((nv, nv))
-    rhs = np.empty(nv)
-    half = 0.5 * h
-    weight = h / 6.0
+    work = scratch.work
+    delayed = scratch.delayed
     if substeps == 0:
         delay_push_into(buffer, head, delay, command, sample_delayed)
         derivative_into(
@@ -133,7 +177,8 @@ def advance_sample(
             currents[0, 0],
             sample_rate,
         )
-        sample_torque[:] = work[10]
+        for a in range(nv):
+            sample_torque[a] = work.torque[a]
         return STATUS_OK, 0, (head + 1) % depth
     for step in range(substeps):
         delay_push_into(buffer, head, delay, command, delayed)
@@ -154,47 +199,43 @@ def advance_sample(
                 delayed,
                 currents[step],
                 h,
-                k,
-                stage,
-                force,
-                damping,
-                mass,
-                matrix,
-                rhs,
-                rate,
-                torque,
+                scratch.stages,
+                scratch.stage,
+                scratch.force,
+                scratch.damping,
+                scratch.mass,
+                scratch.matrix,
+                scratch.rhs,
+                scratch.rate,
+                scratch.torque,
             )
         else:
-            for i in range(4):
-                if i > 0:
-                    fraction = h if i == 3 else half
-                    for r in range(size):
-                        stage[r] = y[r] + fraction * k[i - 1, r]
-                derivative_into(
-                    chain,
-                    tree,
-                    inertia,
-                    armature,
-                    gravity,
-                    link_ints,
-                    link_values,
-                    strips,
-                    actuators,
-                    work,
-                    y if i == 0 else stage,
-                    delayed,
-                    currents[step, i],
-                    k[i],
-                )
-                if i == 0:
-                    rate[:] = k[0]
-                    torque[:] = work[10]
-            for r in range(size):
-                y[r] = y[r] + weight * (k[0, r] + 2.0 * (k[1, r] + k[2, r]) + k[3, r])
+            rk4.rk4_step_into(
+                chain,
+                tree,
+                inertia,
+                armature,
+                gravity,
+                link_ints,
+                link_values,
+                strips,
+                actuators,
+                work,
+                y,
+                delayed,
+                currents[step],
+                h,
+                scratch.stages,
+                scratch.stage,
+                scratch.rate,
+                scratch.torque,
+            )
         if step == 0:
-            sample_delayed[:] = delayed
-            sample_rate[:] = rate
-            sample_torque[:] = torque
+            for a in range(nv):
+                sample_delayed[a] = delayed[a]
+                sample_torque[a] = scratch.torque[a]
+            for r in range(size):
+                sample_rate[r] = scratch.rate[r]
         finite = True
         for r in range(size):
             finite = finite and math.isfinite(y[r])

@@ -20,7 +20,7 @@ import math
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def delay_push_into(buffer, head, delay, command, out):
     """Write ``command`` [V] into ring row ``head``; write the delayed commands into ``out``.
 

@@ -21,8 +21,8 @@ from uvms_dyn.plant.kernels.kinematics import chain_kinematics
 from uvms_dyn.plant.kernels.spatial import add_force_cross, cross
 
 
-@njit(cache=True)
-def _link_wrenches(
+@njit(cache=True, error_model="numpy", _nrt=False)
+def link_wrenches_into(
     link_ints,
     link_values,
     strips,
@@ -34,20 +34,32 @@ def _link_wrenches(
     out_added,
     out_drag,
     out_buoyancy,
+    acc_r,
+    momentum,
 ):
     """Per-link relative twist and hydrodynamic wrenches (LOCAL joint frame), into the outputs.
 
-    ``out_added`` receives w_A = M_A â_r + ν_r ×* (M_A ν_r) (the velocity-dependent
-    reaction; the fluid's wrench on the link is −M_A ν̇ − w_A), ``out_drag`` the drag
-    wrench w_D and ``out_buoyancy`` the buoyancy wrench w_B, both acting on the link.
+    Args:
+        link_ints: Joint, first strip and strip count per link, shape (nl, 3).
+        link_values: Link parameters in the joint frames, shape (nl, LINK_WIDTH).
+        strips: Strip offsets and cross-flow coefficients, shape (ns, 2).
+        rotation: World-from-joint rotations, shape (n, 3, 3).
+        twist: LOCAL joint twists ν = [v; ω] [m/s, rad/s], shape (n, 6).
+        bias: LOCAL bias accelerations J̇ q̇ [m/s², rad/s²], shape (n, 6).
+        current: World current velocity v_c [m/s], shape (3,).
+        out_twist: Written: the relative twist ν_r = ν − [Rᵀv_c; 0] per link, shape (nl, 6).
+        out_added: Written: w_A = M_A â_r + ν_r ×* (M_A ν_r) [N, N m] (the velocity-dependent
+            reaction; the fluid's wrench on the link is −M_A ν̇ − w_A), shape (nl, 6).
+        out_drag: Written: the drag wrench w_D acting on the link [N, N m], shape (nl, 6).
+        out_buoyancy: Written: the buoyancy wrench w_B acting on the link [N, N m], (nl, 6).
+        acc_r: Scratch, shape (6,): the relative acceleration â_r at q̈ = 0.
+        momentum: Scratch, shape (6,): M_A ν_r.
     """
     nl = link_ints.shape[0]
-    nu_r = np.empty(6)
-    acc_r = np.empty(6)
-    momentum = np.empty(6)
     for i in range(nl):
         j = link_ints[i, 0]
         rot = rotation[j]
+        nu_r = out_twist[i]
         # current in the joint frame, Rᵀ v_c
         c0 = rot[0, 0] * current[0] + rot[1, 0] * current[1] + rot[2, 0] * current[2]
         c1 = rot[0, 1] * current[0] + rot[1, 1] * current[1] + rot[2, 1] * current[2]
@@ -62,8 +74,6 @@ def _link_wrenches(
         acc_r[0] += w0
         acc_r[1] += w1
         acc_r[2] += w2
-        for r in range(6):
-            out_twist[i, r] = nu_r[r]
         # added mass: M_A â_r + ν_r ×* (M_A ν_r)
         for r in range(6):
             s_h = 0.0
@@ -223,7 +233,7 @@ def hydro_terms(chain, tree, link_ints, link_values, strips, q, v, current):
     w_added = np.empty((nl, 6))
     w_drag = np.empty((nl, 6))
     w_buoyancy = np.empty((nl, 6))
-    _link_wrenches(
+    link_wrenches_into(
         link_ints,
         link_values,
         strips,
@@ -235,6 +245,8 @@ def hydro_terms(chain, tree, link_ints, link_values, strips, q, v, current):
         w_added,
         w_drag,
         w_buoyancy,
+        np.empty(6),
+        np.empty(6),
     )
     added_mass = np.zeros((nv, nv))
     b_added = np.zeros(nv)

@@ -9,7 +9,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def cholesky_into(matrix):
     """Factor a symmetric positive definite matrix in place: its lower triangle becomes L.
 
@@ -38,7 +38,7 @@ def cholesky_into(matrix):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def cholesky_solve_into(factor, rhs, out):
     """Solve L Lᵀ · out = rhs with the factor L of :func:`cholesky_into` (its lower triangle)."""
     n = rhs.shape[0]
@@ -54,10 +54,11 @@ def cholesky_solve_into(factor, rhs, out):
         out[i] = t / factor[i, i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def solve_spd(matrix, rhs, out):
     """Solve matrix · out = rhs by Cholesky (matrix overwritten); NaN if not positive definite."""
     if cholesky_into(matrix):
         cholesky_solve_into(matrix, rhs, out)
     else:
-        out[:] = np.nan
+        for i in range(out.shape[0]):
+            out[i] = np.nan

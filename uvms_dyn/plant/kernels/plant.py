@@ -17,34 +17,87 @@ Layouts: :mod:`uvms_dyn.plant.kernels` (``chain``, ``tree``, ``link_ints``,
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
 from uvms_dyn.plant.hydro import LINK_ADDED
 from uvms_dyn.plant.kernels.actuator import actuator_into
-from uvms_dyn.plant.kernels.hydro import _link_wrenches
-from uvms_dyn.plant.kernels.kinematics import chain_kinematics
+from uvms_dyn.plant.kernels.hydro import link_wrenches_into
+from uvms_dyn.plant.kernels.kinematics import kinematics_into, supports
 from uvms_dyn.plant.kernels.linalg import solve_spd
 from uvms_dyn.plant.kernels.rigid import (
     body_wrenches_into,
     congruence_into,
     project_into,
     subtract_gravity_into,
-    supports,
 )
+
+
+class Workspace(NamedTuple):
+    """Scratch arrays of one plant evaluation, allocated once by :func:`workspace` and reused.
+
+    n joints, nv velocities, nl hydrodynamic links. After :func:`derivative_into` (or
+    :func:`acceleration_into`) they hold that evaluation's intermediate terms.
+
+    Attributes:
+        support: Each joint's support (:func:`~uvms_dyn.plant.kernels.kinematics.supports`),
+            shape (n, nv), int64.
+        count: Support sizes, shape (n,), int64.
+        joint_inertia: I_j + Σ M_A,i, the rigid inertia of each joint's body plus the added
+            mass of the links it carries (a constant of the arm), shape (n, 36).
+        rotation: World-from-joint rotations, shape (n, 3, 3).
+        position: Joint origins in the world [m], shape (n, 3).
+        twist: LOCAL joint twists ν_j, shape (n, 6).
+        bias: LOCAL J̇_j q̇, then the body accelerations a_j at q̈ = 0 with gravity, (n, 6).
+        jacobian: LOCAL Jacobians J_j, shape (n, 6, nv) (zero outside the supports).
+        nu_r: Per link: the relative twist ν_r, shape (nl, 6).
+        w_added: Per link: w_A, shape (nl, 6).
+        w_drag: Per link: w_D, shape (nl, 6).
+        w_buoyancy: Per link: w_B, shape (nl, 6).
+        acc_r: A link's relative acceleration â_r, shape (6,).
+        momentum: A 6-vector of scratch (M_A ν_r, then I_j ν_j), shape (6,).
+        wrench: Per joint: its body's wrench plus its links' hydrodynamic wrenches, (n, 6).
+        mass: M = M_RB + M_A, whose lower triangle becomes its Cholesky factor, (nv, nv).
+        mass_copy: M before the factorisation (both triangles), shape (nv, nv).
+        rhs: τ − b, shape (nv,).
+        torque: The actuator torque τ [N m | N] of the evaluation, shape (nv,).
+        product: The congruence product I_j J_j, shape (6, nv).
+    """
+
+    support: np.ndarray
+    count: np.ndarray
+    joint_inertia: np.ndarray
+    rotation: np.ndarray
+    position: np.ndarray
+    twist: np.ndarray
+    bias: np.ndarray
+    jacobian: np.ndarray
+    nu_r: np.ndarray
+    w_added: np.ndarray
+    w_drag: np.ndarray
+    w_buoyancy: np.ndarray
+    acc_r: np.ndarray
+    momentum: np.ndarray
+    wrench: np.ndarray
+    mass: np.ndarray
+    mass_copy: np.ndarray
+    rhs: np.ndarray
+    torque: np.ndarray
+    product: np.ndarray
 
 
 @njit(cache=True)
 def workspace(tree, inertia, link_ints, link_values, nv):
-    """Scratch arrays of one evaluation, allocated once and reused by :func:`derivative_into`.
+    """The :class:`Workspace` of the given tables (new arrays).
 
-    Returns a tuple: each joint's support and its count
-    (:func:`~uvms_dyn.plant.kernels.rigid.supports`); the joint inertias I_j + Σ M_A,i
-    of the rigid body and the links it carries, (n, 36) (a constant of the arm); per
-    link ν_r, w_A, w_D, w_B, (nl, 6); per joint the total wrench, (n, 6); M, (nv, nv);
-    the right-hand side and the actuator torque, (nv,); the congruence product,
-    (6, nv); a 6-vector; and a copy of M before its factorisation, (nv, nv) (index 13,
-    read by the Rosenbrock step).
+    Args:
+        tree: Parent and velocity index per joint, shape (n, 2).
+        inertia: Rigid spatial inertia per joint body, shape (n, 36).
+        link_ints: Joint, first strip and strip count per link, shape (nl, 3).
+        link_values: Link parameters in the joint frames, shape (nl, LINK_WIDTH).
+        nv: Number of velocity coordinates.
     """
     n = tree.shape[0]
     nl = link_ints.shape[0]
@@ -53,25 +106,31 @@ def workspace(tree, inertia, link_ints, link_values, nv):
     for i in range(nl):
         for r in range(36):
             joint_inertia[link_ints[i, 0], r] += link_values[i, LINK_ADDED + r]
-    return (
+    return Workspace(
         support,
         count,
         joint_inertia,
-        np.empty((nl, 6)),
-        np.empty((nl, 6)),
-        np.empty((nl, 6)),
-        np.empty((nl, 6)),
-        np.empty((n, 6)),
-        np.empty((nv, nv)),
-        np.empty(nv),
-        np.empty(nv),
-        np.empty((6, nv)),
-        np.empty(6),
-        np.empty((nv, nv)),
+        np.zeros((n, 3, 3)),
+        np.zeros((n, 3)),
+        np.zeros((n, 6)),
+        np.zeros((n, 6)),
+        np.zeros((n, 6, nv)),
+        np.zeros((nl, 6)),
+        np.zeros((nl, 6)),
+        np.zeros((nl, 6)),
+        np.zeros((nl, 6)),
+        np.zeros(6),
+        np.zeros(6),
+        np.zeros((n, 6)),
+        np.zeros((nv, nv)),
+        np.zeros((nv, nv)),
+        np.zeros(nv),
+        np.zeros(nv),
+        np.zeros((6, nv)),
     )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def acceleration_into(
     chain,
     tree,
@@ -106,41 +165,60 @@ def acceleration_into(
         tau: Joint torques [N m | N], shape (nv,).
         out: Joint accelerations [rad/s² | m/s²], shape (nv,), written.
     """
-    support, count, joint_inertia, nu_r, w_added, w_drag, w_buoyancy = work[:7]
-    wrench, mass, rhs, _, product, momentum, mass_copy = work[7:]
     nv = q.shape[0]
-    rotation, _, twist, bias, jacobian = chain_kinematics(chain, tree, q, v, nv)
-    _link_wrenches(
+    kinematics_into(
+        chain,
+        tree,
+        work.support,
+        work.count,
+        q,
+        v,
+        work.rotation,
+        work.position,
+        work.twist,
+        work.bias,
+        work.jacobian,
+    )
+    link_wrenches_into(
         link_ints,
         link_values,
         strips,
-        rotation,
-        twist,
-        bias,
+        work.rotation,
+        work.twist,
+        work.bias,
         current,
-        nu_r,
-        w_added,
-        w_drag,
-        w_buoyancy,
+        work.nu_r,
+        work.w_added,
+        work.w_drag,
+        work.w_buoyancy,
+        work.acc_r,
+        work.momentum,
     )
-    subtract_gravity_into(rotation, gravity, bias)
-    body_wrenches_into(inertia, bias, twist, momentum, wrench)
+    subtract_gravity_into(work.rotation, gravity, work.bias)
+    body_wrenches_into(inertia, work.bias, work.twist, work.momentum, work.wrench)
+    wrench = work.wrench
     for i in range(link_ints.shape[0]):
         j = link_ints[i, 0]
         for r in range(6):
-            wrench[j, r] += w_added[i, r] - w_drag[i, r] - w_buoyancy[i, r]
-    mass[:, :] = 0.0
-    congruence_into(support, count, jacobian, joint_inertia, product, mass)
-    rhs[:] = 0.0
-    project_into(support, count, jacobian, wrench, rhs)
+            wrench[j, r] += work.w_added[i, r] - work.w_drag[i, r] - work.w_buoyancy[i, r]
+    mass = work.mass
+    rhs = work.rhs
+    for a in range(nv):
+        rhs[a] = 0.0
+        for c in range(nv):
+            mass[a, c] = 0.0
+    congruence_into(work.support, work.count, work.jacobian, work.joint_inertia, work.product, mass)
+    project_into(work.support, work.count, work.jacobian, wrench, rhs)
     for a in range(nv):
         mass[a, a] += armature[a]
         rhs[a] = tau[a] - rhs[a]
-    mass_copy[:, :] = mass
+    for a in range(nv):
+        for c in range(nv):
+            work.mass_copy[a, c] = mass[a, c]
     solve_spd(mass, rhs, out)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def derivative_into(
     chain,
     tree,
@@ -161,13 +239,12 @@ def derivative_into(
 
     ``command`` is the delayed command U(t − T_d) [V], shape (nv,); ``current`` the
     world current velocity [m/s], shape (3,); ``actuators`` (nv, ACTUATOR_WIDTH); the
-    other arguments as :func:`acceleration_into`. The actuator torque [N m] is left in
-    ``work[10]``.
+    other arguments as :func:`acceleration_into`. The actuator torque [N m | N] is left in
+    ``work.torque``.
     """
     nv = command.shape[0]
     v = y[nv : 2 * nv]
-    torque = work[10]
-    actuator_into(actuators, y[2 * nv :], command, v, torque, out[2 * nv :])
+    actuator_into(actuators, y[2 * nv :], command, v, work.torque, out[2 * nv :])
     acceleration_into(
         chain,
         tree,
@@ -181,7 +258,7 @@ def derivative_into(
         y[:nv],
         v,
         current,
-        torque,
+        work.torque,
         out[nv : 2 * nv],
     )
     for a in range(nv):

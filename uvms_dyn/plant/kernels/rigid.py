@@ -27,29 +27,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from uvms_dyn.plant.kernels.kinematics import chain_kinematics
+from uvms_dyn.plant.kernels.kinematics import chain_kinematics, supports
 from uvms_dyn.plant.kernels.spatial import add_force_cross
 
 
-@njit(cache=True)
-def supports(tree, nv):
-    """Velocity indices of each joint and its ancestors: (support (n, nv), count (n,)), int64.
-
-    Row j holds the columns that can be non-zero in J_j, the first ``count[j]`` entries.
-    """
-    n = tree.shape[0]
-    support = np.zeros((n, nv), dtype=np.int64)
-    count = np.zeros(n, dtype=np.int64)
-    for j in range(n):
-        joint = j
-        while joint >= 0:
-            support[j, count[j]] = tree[joint, 1]
-            count[j] += 1
-            joint = tree[joint, 0]
-    return support, count
-
-
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def subtract_gravity_into(rotation, gravity, accel):
     """Add −[R_jᵀ g; 0] to each joint's LOCAL acceleration ``accel``, shape (n, 6)."""
     for j in range(accel.shape[0]):
@@ -61,7 +43,7 @@ def subtract_gravity_into(rotation, gravity, accel):
             )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def body_wrenches_into(inertia, accel, twist, momentum, out):
     """Write f_j = I_j a_j + ν_j ×* (I_j ν_j) [N, N m] per joint body into ``out``, (n, 6).
 
@@ -80,7 +62,7 @@ def body_wrenches_into(inertia, accel, twist, momentum, out):
         add_force_cross(twist[j], momentum, out[j])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def project_into(support, count, jacobian, wrench, out):
     """Add Σ_j J_jᵀ w_j to ``out``, shape (nv,), for wrenches ``wrench``, shape (n, 6)."""
     for j in range(wrench.shape[0]):
@@ -93,7 +75,7 @@ def project_into(support, count, jacobian, wrench, out):
             out[a] += s
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def congruence_into(support, count, jacobian, inertia, product, out):
     """Add Σ_j J_jᵀ I_j J_j to ``out``, shape (nv, nv), both triangles; ``inertia`` (n, 36).
 

@@ -65,7 +65,7 @@ STAGE_TIMES = ALPHA.sum(axis=1)
 """Stage times α_i = Σ_j α_ij as fractions of the step: 0, 0.872, 0.732, 1."""
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def rosenbrock_step_into(
     chain,
     tree,
@@ -143,12 +143,13 @@ def rosenbrock_step_into(
             force,
         )
         if i == 0:
-            start_rate[:] = force
-            start_torque[:] = work[10]
-            mass[:, :] = work[13]
+            for r in range(size):
+                start_rate[r] = force[r]
             damping_into(actuators, y[2 * nv :], delayed, y[nv : 2 * nv], damping)
             for a in range(nv):
+                start_torque[a] = work.torque[a]
                 for c in range(nv):
+                    mass[a, c] = work.mass_copy[a, c]
                     matrix[a, c] = mass[a, c]
                 matrix[a, a] += h * GAMMA * damping[a]
             if not cholesky_into(matrix):

@@ -11,13 +11,13 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def cross(a0, a1, a2, b0, b1, b2):
     """The cross product a × b of two 3-vectors given by components."""
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def add_force_cross(nu, f, out):
     """Add ν ×* f = [ω × f; ω × n + v × f] to out (twist ν = [v; ω], wrench f = [f; n])."""
     a0, a1, a2 = cross(nu[3], nu[4], nu[5], f[0], f[1], f[2])
