@@ -18,7 +18,7 @@ from uvms_dyn.plant.hydro import (
     LINK_DAMPING,
 )
 from uvms_dyn.plant.kernels.kinematics import chain_kinematics
-from uvms_dyn.plant.kernels.spatial import add_force_cross, cross
+from uvms_dyn.plant.kernels.spatial import add_force_cross, cross, dot6
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
@@ -34,7 +34,6 @@ def link_wrenches_into(
     out_added,
     out_drag,
     out_buoyancy,
-    acc_r,
     momentum,
 ):
     """Per-link relative twist and hydrodynamic wrenches (LOCAL joint frame), into the outputs.
@@ -52,7 +51,6 @@ def link_wrenches_into(
             reaction; the fluid's wrench on the link is −M_A ν̇ − w_A), shape (nl, 6).
         out_drag: Written: the drag wrench w_D acting on the link [N, N m], shape (nl, 6).
         out_buoyancy: Written: the buoyancy wrench w_B acting on the link [N, N m], (nl, 6).
-        acc_r: Scratch, shape (6,): the relative acceleration â_r at q̈ = 0.
         momentum: Scratch, shape (6,): M_A ν_r.
     """
     nl = link_ints.shape[0]
@@ -66,31 +64,21 @@ def link_wrenches_into(
         c2 = rot[0, 2] * current[0] + rot[1, 2] * current[1] + rot[2, 2] * current[2]
         for r in range(6):
             nu_r[r] = twist[j, r]
-            acc_r[r] = bias[j, r]
         nu_r[0] -= c0
         nu_r[1] -= c1
         nu_r[2] -= c2
+        n0, n1, n2, n3, n4, n5 = nu_r[0], nu_r[1], nu_r[2], nu_r[3], nu_r[4], nu_r[5]
+        # â_r = J̇q̇ + [ω × Rᵀv_c; 0], the relative acceleration at q̈ = 0
         w0, w1, w2 = cross(twist[j, 3], twist[j, 4], twist[j, 5], c0, c1, c2)
-        acc_r[0] += w0
-        acc_r[1] += w1
-        acc_r[2] += w2
-        # added mass: M_A â_r + ν_r ×* (M_A ν_r)
+        a0, a1, a2 = bias[j, 0] + w0, bias[j, 1] + w1, bias[j, 2] + w2
+        a3, a4, a5 = bias[j, 3], bias[j, 4], bias[j, 5]
+        # added mass: M_A â_r + ν_r ×* (M_A ν_r); linear damping −D ν_r
+        values = link_values[i]
         for r in range(6):
-            s_h = 0.0
-            s_a = 0.0
-            for c in range(6):
-                m = link_values[i, LINK_ADDED + 6 * r + c]
-                s_h += m * nu_r[c]
-                s_a += m * acc_r[c]
-            momentum[r] = s_h
-            out_added[i, r] = s_a
+            momentum[r] = dot6(values, LINK_ADDED + 6 * r, n0, n1, n2, n3, n4, n5)
+            out_added[i, r] = dot6(values, LINK_ADDED + 6 * r, a0, a1, a2, a3, a4, a5)
+            out_drag[i, r] = -dot6(values, LINK_DAMPING + 6 * r, n0, n1, n2, n3, n4, n5)
         add_force_cross(nu_r, momentum, out_added[i])
-        # linear damping −D ν_r
-        for r in range(6):
-            s_d = 0.0
-            for c in range(6):
-                s_d += link_values[i, LINK_DAMPING + 6 * r + c] * nu_r[c]
-            out_drag[i, r] = -s_d
         # axial drag, lumped at the centroid (the axial speed is uniform along the axis)
         cx, cy, cz = (
             link_values[i, LINK_CENTROID],
@@ -245,7 +233,6 @@ def hydro_terms(chain, tree, link_ints, link_values, strips, q, v, current):
         w_added,
         w_drag,
         w_buoyancy,
-        np.empty(6),
         np.empty(6),
     )
     added_mass = np.zeros((nv, nv))

@@ -56,14 +56,13 @@ class Workspace(NamedTuple):
         w_added: Per link: w_A, shape (nl, 6).
         w_drag: Per link: w_D, shape (nl, 6).
         w_buoyancy: Per link: w_B, shape (nl, 6).
-        acc_r: A link's relative acceleration â_r, shape (6,).
         momentum: A 6-vector of scratch (M_A ν_r, then I_j ν_j), shape (6,).
         wrench: Per joint: its body's wrench plus its links' hydrodynamic wrenches, (n, 6).
         mass: M = M_RB + M_A, whose lower triangle becomes its Cholesky factor, (nv, nv).
         mass_copy: M before the factorisation (both triangles), shape (nv, nv).
         rhs: τ − b, shape (nv,).
         torque: The actuator torque τ [N m | N] of the evaluation, shape (nv,).
-        product: The congruence product I_j J_j, shape (6, nv).
+        product: The congruence product I_j J_j, transposed, shape (nv, 6).
     """
 
     support: np.ndarray
@@ -78,7 +77,6 @@ class Workspace(NamedTuple):
     w_added: np.ndarray
     w_drag: np.ndarray
     w_buoyancy: np.ndarray
-    acc_r: np.ndarray
     momentum: np.ndarray
     wrench: np.ndarray
     mass: np.ndarray
@@ -120,13 +118,12 @@ def workspace(tree, inertia, link_ints, link_values, nv):
         np.zeros((nl, 6)),
         np.zeros((nl, 6)),
         np.zeros(6),
-        np.zeros(6),
         np.zeros((n, 6)),
         np.zeros((nv, nv)),
         np.zeros((nv, nv)),
         np.zeros(nv),
         np.zeros(nv),
-        np.zeros((6, nv)),
+        np.zeros((nv, 6)),
     )
 
 
@@ -191,7 +188,6 @@ def acceleration_into(
         work.w_added,
         work.w_drag,
         work.w_buoyancy,
-        work.acc_r,
         work.momentum,
     )
     subtract_gravity_into(work.rotation, gravity, work.bias)

@@ -28,7 +28,7 @@ import numpy as np
 from numba import njit
 
 from uvms_dyn.plant.kernels.kinematics import chain_kinematics, supports
-from uvms_dyn.plant.kernels.spatial import add_force_cross
+from uvms_dyn.plant.kernels.spatial import add_force_cross, dot6
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
@@ -50,15 +50,14 @@ def body_wrenches_into(inertia, accel, twist, momentum, out):
     ``momentum`` is scratch space, shape (6,).
     """
     for j in range(accel.shape[0]):
+        m = inertia[j]
+        a = accel[j]
+        a0, a1, a2, a3, a4, a5 = a[0], a[1], a[2], a[3], a[4], a[5]
+        n = twist[j]
+        n0, n1, n2, n3, n4, n5 = n[0], n[1], n[2], n[3], n[4], n[5]
         for r in range(6):
-            s_a = 0.0
-            s_h = 0.0
-            for c in range(6):
-                m = inertia[j, 6 * r + c]
-                s_a += m * accel[j, c]
-                s_h += m * twist[j, c]
-            out[j, r] = s_a
-            momentum[r] = s_h
+            out[j, r] = dot6(m, 6 * r, a0, a1, a2, a3, a4, a5)
+            momentum[r] = dot6(m, 6 * r, n0, n1, n2, n3, n4, n5)
         add_force_cross(twist[j], momentum, out[j])
 
 
@@ -69,34 +68,33 @@ def project_into(support, count, jacobian, wrench, out):
         jac = jacobian[j]
         for ia in range(count[j]):
             a = support[j, ia]
-            s = 0.0
-            for k in range(6):
-                s += jac[k, a] * wrench[j, k]
-            out[a] += s
+            out[a] += dot6(
+                wrench[j], 0, jac[0, a], jac[1, a], jac[2, a], jac[3, a], jac[4, a], jac[5, a]
+            )
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
 def congruence_into(support, count, jacobian, inertia, product, out):
     """Add Σ_j J_jᵀ I_j J_j to ``out``, shape (nv, nv), both triangles; ``inertia`` (n, 36).
 
-    ``product`` is scratch space, shape (6, nv).
+    ``product`` is scratch space, shape (nv, 6): row c holds I_j times column c of J_j.
     """
     for j in range(inertia.shape[0]):
         jac = jacobian[j]
-        for r in range(6):
-            for ic in range(count[j]):
-                c = support[j, ic]
-                s = 0.0
-                for k in range(6):
-                    s += inertia[j, 6 * r + k] * jac[k, c]
-                product[r, c] = s
+        m = inertia[j]
+        for ic in range(count[j]):
+            c = support[j, ic]
+            j0, j1, j2 = jac[0, c], jac[1, c], jac[2, c]
+            j3, j4, j5 = jac[3, c], jac[4, c], jac[5, c]
+            for r in range(6):
+                product[c, r] = dot6(m, 6 * r, j0, j1, j2, j3, j4, j5)
         for ia in range(count[j]):
             a = support[j, ia]
+            j0, j1, j2 = jac[0, a], jac[1, a], jac[2, a]
+            j3, j4, j5 = jac[3, a], jac[4, a], jac[5, a]
             for ic in range(ia, count[j]):
                 c = support[j, ic]
-                s = 0.0
-                for k in range(6):
-                    s += jac[k, a] * product[k, c]
+                s = dot6(product[c], 0, j0, j1, j2, j3, j4, j5)
                 out[a, c] += s
                 if c != a:
                     out[c, a] += s
@@ -109,7 +107,7 @@ def mass_matrix(chain, tree, inertia, armature, q):
     _, _, _, _, jacobian = chain_kinematics(chain, tree, q, np.zeros(nv), nv)
     support, count = supports(tree, nv)
     out = np.zeros((nv, nv))
-    congruence_into(support, count, jacobian, inertia, np.empty((6, nv)), out)
+    congruence_into(support, count, jacobian, inertia, np.empty((nv, 6)), out)
     for a in range(nv):
         out[a, a] += armature[a]
     return out

@@ -18,6 +18,23 @@ def cross(a0, a1, a2, b0, b1, b2):
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
+def dot6(row, start, x0, x1, x2, x3, x4, x5):
+    """Σ_k row[start + k] x_k, k = 0 … 5, summed left to right (one row of a 6×6 product).
+
+    Kernels that take a 6×6 matrix times several 6-vectors load each vector into scalars
+    once and call this per row: the rows are independent sums the processor can overlap.
+    """
+    return (
+        row[start] * x0
+        + row[start + 1] * x1
+        + row[start + 2] * x2
+        + row[start + 3] * x3
+        + row[start + 4] * x4
+        + row[start + 5] * x5
+    )
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
 def add_force_cross(nu, f, out):
     """Add ν ×* f = [ω × f; ω × n + v × f] to out (twist ν = [v; ω], wrench f = [f; n])."""
     a0, a1, a2 = cross(nu[3], nu[4], nu[5], f[0], f[1], f[2])
