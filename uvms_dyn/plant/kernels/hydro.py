@@ -90,37 +90,49 @@ def link_wrenches_into(
             link_values[i, LINK_AXIS + 1],
             link_values[i, LINK_AXIS + 2],
         )
-        p0, p1, p2 = cross(nu_r[3], nu_r[4], nu_r[5], cx, cy, cz)
+        w0, w1, w2 = nu_r[3], nu_r[4], nu_r[5]
+        p0, p1, p2 = cross(w0, w1, w2, cx, cy, cz)
         vc0, vc1, vc2 = nu_r[0] + p0, nu_r[1] + p1, nu_r[2] + p2
         axial = vc0 * ex + vc1 * ey + vc2 * ez
         fa = -link_values[i, LINK_AXIAL] * abs(axial) * axial
         fx, fy, fz = fa * ex, fa * ey, fa * ez
-        n0, n1, n2 = cross(cx, cy, cz, fx, fy, fz)
+        m0, m1, m2 = cross(cx, cy, cz, fx, fy, fz)
         out_drag[i, 0] += fx
         out_drag[i, 1] += fy
         out_drag[i, 2] += fz
-        out_drag[i, 3] += n0
-        out_drag[i, 4] += n1
-        out_drag[i, 5] += n2
-        # cross-flow drag, strip by strip (midpoint rule)
+        out_drag[i, 3] += m0
+        out_drag[i, 4] += m1
+        out_drag[i, 5] += m2
+        # cross-flow drag, strip by strip (midpoint rule): strip k at p = c + s e moves at
+        # v_c + s (ω × e), so the normal part of its velocity is v_n = v_n,c + s u_n, with
+        # v_n,c and u_n the parts of v_c and ω × e normal to e; its force is
+        # f = −C |v_n| v_n, and the strips' moment is Σ p × f = c × Σ f + e × Σ s f
+        vn_c0, vn_c1, vn_c2 = vc0 - axial * ex, vc1 - axial * ey, vc2 - axial * ez
+        u0, u1, u2 = cross(w0, w1, w2, ex, ey, ez)
+        spin = u0 * ex + u1 * ey + u2 * ez
+        un0, un1, un2 = u0 - spin * ex, u1 - spin * ey, u2 - spin * ez
+        f0, f1, f2 = 0.0, 0.0, 0.0
+        g0, g1, g2 = 0.0, 0.0, 0.0
         first = link_ints[i, 1]
         for k in range(first, first + link_ints[i, 2]):
             s = strips[k, 0]
-            px, py, pz = cx + s * ex, cy + s * ey, cz + s * ez
-            q0, q1, q2 = cross(nu_r[3], nu_r[4], nu_r[5], px, py, pz)
-            vp0, vp1, vp2 = nu_r[0] + q0, nu_r[1] + q1, nu_r[2] + q2
-            along = vp0 * ex + vp1 * ey + vp2 * ez
-            vn0, vn1, vn2 = vp0 - along * ex, vp1 - along * ey, vp2 - along * ez
-            speed = np.sqrt(vn0 * vn0 + vn1 * vn1 + vn2 * vn2)
-            gain = -strips[k, 1] * speed
+            vn0, vn1, vn2 = vn_c0 + s * un0, vn_c1 + s * un1, vn_c2 + s * un2
+            gain = -strips[k, 1] * np.sqrt(vn0 * vn0 + vn1 * vn1 + vn2 * vn2)
             fx, fy, fz = gain * vn0, gain * vn1, gain * vn2
-            n0, n1, n2 = cross(px, py, pz, fx, fy, fz)
-            out_drag[i, 0] += fx
-            out_drag[i, 1] += fy
-            out_drag[i, 2] += fz
-            out_drag[i, 3] += n0
-            out_drag[i, 4] += n1
-            out_drag[i, 5] += n2
+            f0 += fx
+            f1 += fy
+            f2 += fz
+            g0 += s * fx
+            g1 += s * fy
+            g2 += s * fz
+        m0, m1, m2 = cross(cx, cy, cz, f0, f1, f2)
+        e0, e1, e2 = cross(ex, ey, ez, g0, g1, g2)
+        out_drag[i, 0] += f0
+        out_drag[i, 1] += f1
+        out_drag[i, 2] += f2
+        out_drag[i, 3] += m0 + e0
+        out_drag[i, 4] += m1 + e1
+        out_drag[i, 5] += m2 + e2
         # buoyancy ρgV along world +z, at the centre of buoyancy: z in J is the third row of R
         z0, z1, z2 = rot[2, 0], rot[2, 1], rot[2, 2]
         lift = link_values[i, LINK_BUOYANCY]
