@@ -68,8 +68,13 @@ def project_into(support, count, jacobian, wrench, out):
         jac = jacobian[j]
         for ia in range(count[j]):
             a = support[j, ia]
-            out[a] += dot6(
-                wrench[j], 0, jac[0, a], jac[1, a], jac[2, a], jac[3, a], jac[4, a], jac[5, a]
+            out[a] += (
+                jac[0, a] * wrench[j, 0]
+                + jac[1, a] * wrench[j, 1]
+                + jac[2, a] * wrench[j, 2]
+                + jac[3, a] * wrench[j, 3]
+                + jac[4, a] * wrench[j, 4]
+                + jac[5, a] * wrench[j, 5]
             )
 
 
@@ -94,7 +99,14 @@ def congruence_into(support, count, jacobian, inertia, product, out):
             j3, j4, j5 = jac[3, a], jac[4, a], jac[5, a]
             for ic in range(ia, count[j]):
                 c = support[j, ic]
-                s = dot6(product[c], 0, j0, j1, j2, j3, j4, j5)
+                s = (
+                    j0 * product[c, 0]
+                    + j1 * product[c, 1]
+                    + j2 * product[c, 2]
+                    + j3 * product[c, 3]
+                    + j4 * product[c, 4]
+                    + j5 * product[c, 5]
+                )
                 out[a, c] += s
                 if c != a:
                     out[c, a] += s
