@@ -260,7 +260,7 @@ def apply(tables, c, state, m, log, k, t, u, saturation, s, H_hat, rho_hat, curr
     )
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def apply_with(
     tables, scratch, c, state, m, log, k, t, u, saturation, s, H_hat, rho_hat, currents, last
 ):
@@ -268,7 +268,8 @@ def apply_with(
 
     Args:
         tables: The plant tables of :class:`~uvms_dyn.plant.compiled.CompiledPlant`.
-        scratch: :func:`~uvms_dyn.plant.kernels.advance.sample_scratch` of the tables.
+        scratch: :func:`~uvms_dyn.plant.kernels.advance.sample_scratch` of the tables (the
+            plant's scratch, the command and the sample's outputs: nothing is allocated).
         c: :class:`LoopConstants`.
         state: :class:`LoopState`, updated.
         m: This sample's :class:`Measurement`.
@@ -291,7 +292,9 @@ def apply_with(
     nv = c.signs.shape[0]
     n = c.columns.shape[0]
     y = state.y
-    command = np.zeros(nv)
+    command = scratch.command
+    for j in range(nv):
+        command[j] = 0.0
     for i in range(n):
         command[c.columns[i]] = u[i]
     for i in range(c.held.shape[0]):
@@ -323,9 +326,7 @@ def apply_with(
         log.rho_hat[k, i] = rho_hat[i]
         log.s[k, i] = s[i]
     # the plant over the sample; ẏ and the torque of the first plant step complete the row
-    delayed = np.empty(nv)
-    rate = np.empty(y.shape[0])
-    torque = np.empty(nv)
+    delayed, rate, torque = scratch.sample_delayed, scratch.sample_rate, scratch.sample_torque
     _, _, head = advance_sample(
         chain, tree, inertia, armature, gravity, link_ints, link_values, strips, actuators,
         scratch, y, command, state.buffer, state.head[0], state.delays, currents, c.method, c.h,

@@ -59,6 +59,10 @@ class SampleScratch(NamedTuple):
         mass: M at the start of a Rosenbrock step, shape (nv, nv).
         matrix: The Cholesky factor of M + hγD, shape (nv, nv).
         rhs: A Rosenbrock stage's right-hand side, shape (nv,).
+        command: For the caller: the held command U [V] it passes in, shape (nv,).
+        sample_delayed: For the caller: the ``sample_delayed`` it passes in [V], (nv,).
+        sample_rate: For the caller: the ``sample_rate`` it passes in, shape (3 nv,).
+        sample_torque: For the caller: the ``sample_torque`` it passes in [N m | N], (nv,).
     """
 
     work: Workspace
@@ -72,6 +76,10 @@ class SampleScratch(NamedTuple):
     mass: np.ndarray
     matrix: np.ndarray
     rhs: np.ndarray
+    command: np.ndarray
+    sample_delayed: np.ndarray
+    sample_rate: np.ndarray
+    sample_torque: np.ndarray
 
 
 @njit(cache=True)
@@ -92,6 +100,10 @@ def sample_scratch(tree, inertia, link_ints, link_values, nv):
         np.zeros(nv),
         np.zeros((nv, nv)),
         np.zeros((nv, nv)),
+        np.zeros(nv),
+        np.zeros(nv),
+        np.zeros(nv),
+        np.zeros(size),
         np.zeros(nv),
     )
 
