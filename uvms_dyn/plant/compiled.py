@@ -4,7 +4,8 @@
 (its kinematic tree, hydrodynamic links and actuators, plus the rigid-body tables of
 :func:`uvms_dyn.plant.rigid.rigid_tables`) and calls
 :mod:`uvms_dyn.plant.kernels.plant` (ẏ) and :mod:`uvms_dyn.plant.kernels.advance`
-(one controller sample of RK4 substeps with the dead-time FIFO inside). It computes
+(one controller sample of plant steps with the dead-time FIFO inside, in scratch arrays
+allocated once). It computes
 the same ẏ as :meth:`ActuatedPlant.derivative`, which stays the validated reference
 (Pinocchio's ``crba`` and ``nonLinearEffects``), up to the order of floating-point
 additions.
@@ -29,6 +30,7 @@ from uvms_dyn.plant.rigid import rigid_tables
 METHODS = {"rk4": advance_kernels.RK4, "rosenbrock": advance_kernels.ROSENBROCK}
 """Integration methods by name: the classical RK4 and the ROS34PW2 Rosenbrock-W step with the
 actuator damping implicit (:mod:`uvms_dyn.plant.kernels.rosenbrock`)."""
+
 
 class SampleResult(NamedTuple):
     """What :meth:`CompiledPlant.advance` reports about one controller sample.

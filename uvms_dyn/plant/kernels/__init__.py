@@ -1,12 +1,14 @@
 """Compiled inner loops of the plant, one module per concept.
 
-``spatial`` (cross products), ``kinematics`` (chain kinematics), ``hydro`` (link
-wrenches and their assembly), ``linalg`` (Cholesky solve), ``actuator`` (actuators and
-the dead-time FIFO), ``dynamics`` (forward dynamics, state derivative, with Pinocchio's
-rigid terms as inputs), ``integrate`` (vector updates of RK4), ``rigid`` (the rigid-body
-terms M_RB, C q̇ + g, g, inverse dynamics), ``plant`` (the whole state derivative with
-no Pinocchio call), ``delay`` (the dead-time FIFO for delays of any length) and
-``advance`` (one controller sample: RK4 substeps, dead time, divergence check).
+``spatial`` (cross products, 6-term row products), ``kinematics`` (chain kinematics),
+``hydro`` (link wrenches and their assembly), ``linalg`` (Cholesky solve), ``actuator``
+(actuators), ``dynamics`` (forward dynamics, state derivative, with Pinocchio's rigid
+terms as inputs), ``integrate`` (vector updates of the Python RK4), ``rigid`` (the
+rigid-body terms M_RB, C q̇ + g, g, inverse dynamics), ``plant`` (the whole state
+derivative with no Pinocchio call, and its :class:`~uvms_dyn.plant.kernels.plant.Workspace`),
+``delay`` (the dead-time FIFO for delays of any length), ``rk4`` and ``rosenbrock`` (one
+plant step of each method) and ``advance`` (one controller sample: plant steps, dead time,
+divergence check, and its :class:`~uvms_dyn.plant.kernels.advance.SampleScratch`).
 
 Why numba. One plant evaluation needs, per link, a handful of 3-vector cross
 products and 6×6 products, the Jacobian congruence Σ JᵢᵀM_A,iJᵢ and a 5–9 DOF
@@ -14,12 +16,34 @@ Cholesky solve. In numpy each of these small operations costs ~1 µs of
 interpreter and dispatch overhead (``np.cross`` ~10 µs), so a vectorised numpy
 plant came to ~300 µs per forward dynamics, ~130× ``pin.aba``; reading the
 joint placements out of ``pin.Data`` alone costs ~9 µs. Compiled, the same
-arithmetic is ~1–3 µs. numba compiles plain Python/numpy loops in place
+arithmetic is ~1.5 µs. numba compiles plain Python/numpy loops in place
 (no build step, no C++ bindings to maintain, already a dependency of the
 project), and ``cache=True`` stores the machine code next to this module so
 that only the first run after a change pays the compile time. The signatures
-are deliberately simple (C- or F-ordered float64/int64 arrays and floats) so
-that each function compiles once.
+are deliberately simple (C- or F-ordered float64/int64 arrays, floats and named
+tuples of arrays) so that each function compiles once.
+
+The hot path. Everything a plant step runs (ẏ, the steps, the sample) writes into arrays
+its caller owns: a :class:`~uvms_dyn.plant.kernels.plant.Workspace` for ẏ and a
+:class:`~uvms_dyn.plant.kernels.advance.SampleScratch` for a controller sample, allocated
+once per plant (:class:`~uvms_dyn.plant.compiled.CompiledPlant`) or per chunk of samples.
+Those kernels are compiled with two options:
+
+* ``_nrt=False``: no reference counting. numba counts references to every array a
+  function receives, with an atomic increment and decrement per array and call, and
+  does not remove the pairs around calls to other compiled functions; with ~30 arrays
+  per ẏ this came to a third of a plant step. A kernel without the runtime may not
+  allocate (nor return an array), which these do not; the allocating wrappers
+  (:func:`~uvms_dyn.plant.kernels.plant.state_derivative`, ``workspace``, the
+  references of ``rigid`` and ``hydro``) keep it. The option is underscored but
+  long-standing: numba's own string and sort helpers use it, and the docstring of
+  ``numba.extending.register_jitable`` shows it.
+* ``error_model="numpy"``: a division by zero gives inf or NaN instead of raising, so
+  the compiled code carries no zero test per division. No division in these kernels
+  can meet a zero: the Cholesky pivots are checked positive, the actuator time
+  constants are tested before they divide, and the other divisors (U_max − U₀, the
+  friction velocity scale) are validated positive by
+  :class:`~uvms_dyn.plant.actuator.ActuatorParams`.
 
 ``dynamics`` takes the rigid-body terms (M_RB, C q̇ + g) from Pinocchio as inputs;
 ``rigid``, ``plant`` and ``advance`` compute them from the spatial inertias packed

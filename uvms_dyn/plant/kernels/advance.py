@@ -6,15 +6,17 @@ Over a sample the controller's command U is held (zero-order hold). Each of the
 1. the dead-time FIFO takes U and gives the delayed command, held over the step
    (:func:`~uvms_dyn.plant.kernels.delay.delay_push_into`);
 2. one step of ẏ(t, y, U_delayed) (:func:`~uvms_dyn.plant.kernels.plant.derivative_into`)
-   by the chosen method: the classical RK4 (:data:`RK4`) or the linearly implicit
-   Rosenbrock-W step (:data:`ROSENBROCK`, :mod:`uvms_dyn.plant.kernels.rosenbrock`);
+   by the chosen method: the classical RK4 (:data:`RK4`, :mod:`uvms_dyn.plant.kernels.rk4`)
+   or the linearly implicit Rosenbrock-W step (:data:`ROSENBROCK`,
+   :mod:`uvms_dyn.plant.kernels.rosenbrock`);
 3. the new state is checked: a non-finite entry stops the sample.
 
 The current velocity enters as a table precomputed by the caller: entry [n, i] holds
 v_c at the time of stage i of step n, t_n + c_i h, shape (substeps, 4, 3), with the
 stage times c of the method (:data:`STAGE_TIMES`; a constant current is a table of
 equal rows). A table keeps every current model (Gauss–Markov, piecewise, sinusoidal)
-outside the kernel and the kernel free of Python calls.
+outside the kernel and the kernel free of Python calls. The kernel allocates nothing:
+its scratch arrays are a :class:`SampleScratch` the caller keeps from sample to sample.
 
 Layouts: :mod:`uvms_dyn.plant.kernels` and :mod:`uvms_dyn.plant.kernels.rigid`.
 """

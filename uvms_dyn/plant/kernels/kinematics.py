@@ -112,18 +112,18 @@ def kinematics_into(chain, tree, support, count, q, v, rotation, position, twist
                 position[j, r] = position[parent, r] + (p0 * t0 + p1 * t1 + p2 * t2)
             # X_rel applied to the parent's twist, bias and support columns of its Jacobian:
             # ω' = R_relᵀω, v' = R_relᵀ(v + ω × t)
+            from_jacobian, to_jacobian = jacobian[parent], jacobian[j]
             for col in range(count[parent] + 2):
+                # the parent's support columns, then its twist, then its bias
                 c = support[parent, col] if col < count[parent] else -1
                 if c >= 0:
-                    src0, src1 = jacobian[parent, 0, c], jacobian[parent, 1, c]
-                    src2, src3 = jacobian[parent, 2, c], jacobian[parent, 3, c]
-                    src4, src5 = jacobian[parent, 4, c], jacobian[parent, 5, c]
-                elif col == count[parent]:
-                    src0, src1, src2 = twist[parent, 0], twist[parent, 1], twist[parent, 2]
-                    src3, src4, src5 = twist[parent, 3], twist[parent, 4], twist[parent, 5]
+                    src0, src1 = from_jacobian[0, c], from_jacobian[1, c]
+                    src2, src3 = from_jacobian[2, c], from_jacobian[3, c]
+                    src4, src5 = from_jacobian[4, c], from_jacobian[5, c]
                 else:
-                    src0, src1, src2 = bias[parent, 0], bias[parent, 1], bias[parent, 2]
-                    src3, src4, src5 = bias[parent, 3], bias[parent, 4], bias[parent, 5]
+                    src = twist[parent] if col == count[parent] else bias[parent]
+                    src0, src1, src2 = src[0], src[1], src[2]
+                    src3, src4, src5 = src[3], src[4], src[5]
                 w0, w1, w2 = cross(src3, src4, src5, t0, t1, t2)
                 u0, u1, u2 = src0 + w0, src1 + w1, src2 + w2
                 o0 = r00 * src3 + r10 * src4 + r20 * src5
@@ -133,14 +133,11 @@ def kinematics_into(chain, tree, support, count, q, v, rotation, position, twist
                 l1 = r01 * u0 + r11 * u1 + r21 * u2
                 l2 = r02 * u0 + r12 * u1 + r22 * u2
                 if c >= 0:
-                    jacobian[j, 0, c], jacobian[j, 1, c], jacobian[j, 2, c] = l0, l1, l2
-                    jacobian[j, 3, c], jacobian[j, 4, c], jacobian[j, 5, c] = o0, o1, o2
-                elif col == count[parent]:
-                    twist[j, 0], twist[j, 1], twist[j, 2] = l0, l1, l2
-                    twist[j, 3], twist[j, 4], twist[j, 5] = o0, o1, o2
+                    to_jacobian[0, c], to_jacobian[1, c], to_jacobian[2, c] = l0, l1, l2
+                    to_jacobian[3, c], to_jacobian[4, c], to_jacobian[5, c] = o0, o1, o2
                 else:
-                    bias[j, 0], bias[j, 1], bias[j, 2] = l0, l1, l2
-                    bias[j, 3], bias[j, 4], bias[j, 5] = o0, o1, o2
+                    dst = twist[j] if col == count[parent] else bias[j]
+                    dst[0], dst[1], dst[2], dst[3], dst[4], dst[5] = l0, l1, l2, o0, o1, o2
         # own joint: S as its Jacobian column, S q̇ added to the twist, ν × (S q̇) to the bias
         for r in range(6):
             jacobian[j, r, k] = 0.0

@@ -2,13 +2,18 @@
 
 No Pinocchio call: M_RB and C q̇ + g come from :mod:`uvms_dyn.plant.kernels.rigid`.
 Per evaluation, one call of
-:func:`~uvms_dyn.plant.kernels.kinematics.chain_kinematics` feeds both the rigid
+:func:`~uvms_dyn.plant.kernels.kinematics.kinematics_into` feeds both the rigid
 terms and the hydrodynamic link wrenches, and the two are assembled together:
 each joint's rigid inertia plus the added mass of the links it carries enters one
 congruence J_jᵀ(I_j + Σ M_A,i)J_j, and each joint's rigid wrench plus its links'
 hydrodynamic wrenches one projection J_jᵀ(f_j + Σ (w_A − w_D − w_B)). The sums are
 those of :func:`uvms_dyn.plant.kernels.dynamics.state_derivative` (same layouts,
 same ẏ), in a different order of the floating-point additions.
+
+:func:`derivative_into` and :func:`acceleration_into` allocate nothing: every
+intermediate term goes to a :class:`Workspace` made once by :func:`workspace`
+(the hot path of :mod:`uvms_dyn.plant.kernels`); :func:`state_derivative` and
+:func:`acceleration` are the allocating forms.
 
 Layouts: :mod:`uvms_dyn.plant.kernels` (``chain``, ``tree``, ``link_ints``,
 ``link_values``, ``strips``, ``actuators``) and :mod:`uvms_dyn.plant.kernels.rigid`
