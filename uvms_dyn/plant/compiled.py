@@ -4,7 +4,8 @@
 (its kinematic tree, hydrodynamic links and actuators, plus the rigid-body tables of
 :func:`uvms_dyn.plant.rigid.rigid_tables`) and calls
 :mod:`uvms_dyn.plant.kernels.plant` (ẏ) and :mod:`uvms_dyn.plant.kernels.advance`
-(one controller sample of RK4 substeps with the dead-time FIFO inside). It computes
+(one controller sample of plant steps with the dead-time FIFO inside, in scratch arrays
+allocated once). It computes
 the same ẏ as :meth:`ActuatedPlant.derivative`, which stays the validated reference
 (Pinocchio's ``crba`` and ``nonLinearEffects``), up to the order of floating-point
 additions.
@@ -29,6 +30,7 @@ from uvms_dyn.plant.rigid import rigid_tables
 METHODS = {"rk4": advance_kernels.RK4, "rosenbrock": advance_kernels.ROSENBROCK}
 """Integration methods by name: the classical RK4 and the ROS34PW2 Rosenbrock-W step with the
 actuator damping implicit (:mod:`uvms_dyn.plant.kernels.rosenbrock`)."""
+
 
 class SampleResult(NamedTuple):
     """What :meth:`CompiledPlant.advance` reports about one controller sample.
@@ -66,6 +68,8 @@ class CompiledPlant:
             link_values, strips, actuators) in the order every kernel of
             :mod:`uvms_dyn.plant.kernels.plant` and :mod:`uvms_dyn.plant.kernels.advance`
             takes them.
+        scratch: The scratch arrays of :meth:`advance`
+            (:func:`~uvms_dyn.plant.kernels.advance.sample_scratch`), allocated once.
     """
 
     def __init__(self, plant: ActuatedPlant, method: str = "rk4"):
@@ -88,6 +92,9 @@ class CompiledPlant:
             link_values,
             strips,
             actuators,
+        )
+        self.scratch = advance_kernels.sample_scratch(
+            tree, rigid.inertia, link_ints, link_values, self.nv
         )
 
     def derivative(self, t: float, y: np.ndarray, command: np.ndarray) -> np.ndarray:
@@ -137,6 +144,7 @@ class CompiledPlant:
         torque = np.empty(self.nv)
         status, steps, delay_line.head = advance_kernels.advance_sample(
             *self.tables,
+            self.scratch,
             y,
             command,
             delay_line.buffer,

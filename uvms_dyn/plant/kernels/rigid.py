@@ -27,29 +27,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from uvms_dyn.plant.kernels.kinematics import chain_kinematics
-from uvms_dyn.plant.kernels.spatial import add_force_cross
+from uvms_dyn.plant.kernels.kinematics import chain_kinematics, supports
+from uvms_dyn.plant.kernels.spatial import add_force_cross, dot6
 
 
-@njit(cache=True)
-def supports(tree, nv):
-    """Velocity indices of each joint and its ancestors: (support (n, nv), count (n,)), int64.
-
-    Row j holds the columns that can be non-zero in J_j, the first ``count[j]`` entries.
-    """
-    n = tree.shape[0]
-    support = np.zeros((n, nv), dtype=np.int64)
-    count = np.zeros(n, dtype=np.int64)
-    for j in range(n):
-        joint = j
-        while joint >= 0:
-            support[j, count[j]] = tree[joint, 1]
-            count[j] += 1
-            joint = tree[joint, 0]
-    return support, count
-
-
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def subtract_gravity_into(rotation, gravity, accel):
     """Add −[R_jᵀ g; 0] to each joint's LOCAL acceleration ``accel``, shape (n, 6)."""
     for j in range(accel.shape[0]):
@@ -61,60 +43,70 @@ def subtract_gravity_into(rotation, gravity, accel):
             )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def body_wrenches_into(inertia, accel, twist, momentum, out):
     """Write f_j = I_j a_j + ν_j ×* (I_j ν_j) [N, N m] per joint body into ``out``, (n, 6).
 
     ``momentum`` is scratch space, shape (6,).
     """
     for j in range(accel.shape[0]):
+        m = inertia[j]
+        a = accel[j]
+        a0, a1, a2, a3, a4, a5 = a[0], a[1], a[2], a[3], a[4], a[5]
+        n = twist[j]
+        n0, n1, n2, n3, n4, n5 = n[0], n[1], n[2], n[3], n[4], n[5]
         for r in range(6):
-            s_a = 0.0
-            s_h = 0.0
-            for c in range(6):
-                m = inertia[j, 6 * r + c]
-                s_a += m * accel[j, c]
-                s_h += m * twist[j, c]
-            out[j, r] = s_a
-            momentum[r] = s_h
+            out[j, r] = dot6(m, 6 * r, a0, a1, a2, a3, a4, a5)
+            momentum[r] = dot6(m, 6 * r, n0, n1, n2, n3, n4, n5)
         add_force_cross(twist[j], momentum, out[j])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def project_into(support, count, jacobian, wrench, out):
     """Add Σ_j J_jᵀ w_j to ``out``, shape (nv,), for wrenches ``wrench``, shape (n, 6)."""
     for j in range(wrench.shape[0]):
         jac = jacobian[j]
         for ia in range(count[j]):
             a = support[j, ia]
-            s = 0.0
-            for k in range(6):
-                s += jac[k, a] * wrench[j, k]
-            out[a] += s
+            out[a] += (
+                jac[0, a] * wrench[j, 0]
+                + jac[1, a] * wrench[j, 1]
+                + jac[2, a] * wrench[j, 2]
+                + jac[3, a] * wrench[j, 3]
+                + jac[4, a] * wrench[j, 4]
+                + jac[5, a] * wrench[j, 5]
+            )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", _nrt=False)
 def congruence_into(support, count, jacobian, inertia, product, out):
     """Add Σ_j J_jᵀ I_j J_j to ``out``, shape (nv, nv), both triangles; ``inertia`` (n, 36).
 
-    ``product`` is scratch space, shape (6, nv).
+    ``product`` is scratch space, shape (nv, 6): row c holds I_j times column c of J_j.
     """
     for j in range(inertia.shape[0]):
         jac = jacobian[j]
-        for r in range(6):
-            for ic in range(count[j]):
-                c = support[j, ic]
-                s = 0.0
-                for k in range(6):
-                    s += inertia[j, 6 * r + k] * jac[k, c]
-                product[r, c] = s
+        m = inertia[j]
+        for ic in range(count[j]):
+            c = support[j, ic]
+            j0, j1, j2 = jac[0, c], jac[1, c], jac[2, c]
+            j3, j4, j5 = jac[3, c], jac[4, c], jac[5, c]
+            for r in range(6):
+                product[c, r] = dot6(m, 6 * r, j0, j1, j2, j3, j4, j5)
         for ia in range(count[j]):
             a = support[j, ia]
+            j0, j1, j2 = jac[0, a], jac[1, a], jac[2, a]
+            j3, j4, j5 = jac[3, a], jac[4, a], jac[5, a]
             for ic in range(ia, count[j]):
                 c = support[j, ic]
-                s = 0.0
-                for k in range(6):
-                    s += jac[k, a] * product[k, c]
+                s = (
+                    j0 * product[c, 0]
+                    + j1 * product[c, 1]
+                    + j2 * product[c, 2]
+                    + j3 * product[c, 3]
+                    + j4 * product[c, 4]
+                    + j5 * product[c, 5]
+                )
                 out[a, c] += s
                 if c != a:
                     out[c, a] += s
@@ -127,7 +119,7 @@ def mass_matrix(chain, tree, inertia, armature, q):
     _, _, _, _, jacobian = chain_kinematics(chain, tree, q, np.zeros(nv), nv)
     support, count = supports(tree, nv)
     out = np.zeros((nv, nv))
-    congruence_into(support, count, jacobian, inertia, np.empty((6, nv)), out)
+    congruence_into(support, count, jacobian, inertia, np.empty((nv, 6)), out)
     for a in range(nv):
         out[a, a] += armature[a]
     return out
