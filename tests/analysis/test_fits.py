@@ -151,3 +151,61 @@ T11 = np.linspace(0.0, 10.0, 11)
 def test_other_bad_arguments_are_rejected(call, message):
     with pytest.raises(InputError, match=message):
         call()
+
+
+def independent_fit(design: np.ndarray, signal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """numpy's minimum-norm least squares on one design: the reference of the nested fits."""
+    coefficients, *_ = np.linalg.lstsq(design, signal, rcond=None)
+    return coefficients, signal - design @ coefficients
+
+
+def state_design(x: np.ndarray, v: np.ndarray, m: int, inputs: str, joint: int) -> np.ndarray:
+    """The documented state designs, column by column from scipy's Legendre polynomials."""
+    if inputs == "own":
+        return legendre_design(x[:, joint], m)
+    if inputs == "own_state":
+        columns = [legendre_design(x[:, joint], m), legendre_design(v[:, joint], m)[:, 1:]]
+        return np.concatenate(columns, axis=1)
+    columns = [np.ones((x.shape[0], 1))] + [legendre_design(x[:, j], m)[:, 1:] for j in range(2)]
+    return np.concatenate(columns, axis=1)
+
+
+def test_nested_fits_of_every_order_equal_independent_fits():
+    t = np.linspace(0.0, 120.0, 6001)
+    window = (10.0, 110.0)
+    mask = (t >= 10.0) & (t <= 110.0)
+    eta = np.stack([30.0 * np.sin(0.21 * t) + 5.0, 20.0 * np.cos(0.13 * t + 0.4)], axis=1)
+    eta_dot = np.gradient(eta, t, axis=0)
+    signal = np.stack([np.exp(np.sin(0.17 * t)), np.tanh(np.cos(0.3 * t)) + 0.01 * t], axis=1)
+    orders = [5, 1, 8, 3]
+    sweep = fits.sweep_time_basis(t, signal, orders, [0.2, 0.5], window)
+    for w, omega in enumerate([0.2, 0.5]):
+        for k, m in enumerate(orders):
+            _, residual = independent_fit(legendre_design(np.sin(omega * t[mask]), m), signal[mask])
+            np.testing.assert_allclose(sweep.rms[w, k], np.sqrt(np.mean(residual**2, axis=0)),
+                                       rtol=1e-10)  # fmt: skip
+            np.testing.assert_allclose(sweep.peak[w, k], np.abs(residual).max(axis=0), rtol=1e-10)
+    x, v = fits.normalised(eta[mask]), fits.normalised(eta_dot[mask])
+    for inputs in fits.STATE_INPUTS:
+        sweep = fits.sweep_state_basis(t, eta, signal, orders, window, inputs, eta_dot)
+        for k, m in enumerate(orders):
+            single = fits.fit_state_basis(t, eta, signal, m, window, inputs, eta_dot)
+            for i in range(2):
+                c, residual = independent_fit(state_design(x, v, m, inputs, i), signal[mask, i])
+                scale = np.abs(c).max()
+                np.testing.assert_allclose(single.coefficients[:, i], c, rtol=0, atol=1e-10 * scale)
+                np.testing.assert_allclose(single.residual[:, i], residual, rtol=0, atol=1e-12)
+                assert sweep.rms[0, k, i] == pytest.approx(np.sqrt(np.mean(residual**2)), rel=1e-10)
+                assert sweep.peak[0, k, i] == pytest.approx(np.abs(residual).max(), rel=1e-10)
+
+
+def test_nested_fits_of_dependent_columns_are_the_minimum_norm_projections():
+    rng = np.random.default_rng(8)
+    base = rng.normal(size=(400, 3))
+    design = np.column_stack([base, base[:, 0] - 2.0 * base[:, 2], rng.normal(size=400)])
+    signal = rng.normal(size=(400, 2))
+    for (c, fitted), p in zip(fits.nested_least_squares(design, signal, [2, 4, 5]), [2, 4, 5],
+                              strict=True):  # fmt: skip
+        expected, residual = independent_fit(design[:, :p], signal)
+        np.testing.assert_allclose(c, expected, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(signal - fitted, residual, rtol=0, atol=1e-12)

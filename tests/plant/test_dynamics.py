@@ -19,9 +19,10 @@ from tests.support.reference_plant import (
     without_drag,
 )
 from uvms_dyn.errors import InputError, ModelError
-from uvms_dyn.plant.dynamics import Plant, chain_layout
+from uvms_dyn.plant.dynamics import DynamicsTerms, Plant, chain_layout
 from uvms_dyn.plant.integrate import rk4_solve
 from uvms_dyn.plant.kernels.kinematics import chain_kinematics
+from uvms_dyn.plant.water import SinusoidalCurrent
 
 CURRENT = np.array([0.25, -0.15, 0.1])
 
@@ -434,3 +435,42 @@ def test_links_without_hydrodynamics_give_the_rigid_plant():
     tau = np.ones(arm.nv)
     expected = pin.aba(rigid.model, rigid.model.createData(), q, v, tau)
     np.testing.assert_allclose(rigid.forward_dynamics(q, v, tau), expected, rtol=1e-10, atol=1e-10)
+
+
+@pytest.mark.parametrize("name", ARM_NAMES)
+def test_terms_along_a_trajectory_equal_the_terms_at_each_sample(name):
+    """The batch terms (validated once, one compiled hydrodynamics loop) against terms()."""
+    arm = arm_by_name(name)
+    current = SinusoidalCurrent(mean=CURRENT, amplitude=[0.1, 0.2, -0.05], period=7.0)
+    plant = Plant(arm, arm.water.replace(current=current))
+    rng = np.random.default_rng(11)
+    states = [random_state(arm, rng) for _ in range(50)]
+    q, v = np.array([s[0] for s in states]), np.array([s[1] for s in states])
+    t = np.sort(rng.uniform(0.0, 20.0, 50))
+    along = plant.terms_along(q, v, t)
+    still = plant.terms_along(q, v, t, np.zeros((50, 3)))
+    calm_plant = Plant(arm, arm.water.replace(current=np.zeros(3)))
+    for k in range(50):
+        for batch, reference in ((along, plant.terms(q[k], v[k], t[k])),
+                                 (still, calm_plant.terms(q[k], v[k], t[k]))):  # fmt: skip
+            for field in DynamicsTerms._fields:
+                expected = getattr(reference, field)
+                np.testing.assert_allclose(
+                    getattr(batch, field)[k], expected, rtol=0, atol=1e-12 * scale_of(expected)
+                )
+    assert np.abs(along.drag - still.drag).max() > 1e-3  # the current matters here
+
+
+def test_terms_along_rejects_bad_trajectories():
+    plant = Plant(arm_by_name("uvms_arm"))
+    q = np.zeros((4, plant.nv))
+    with pytest.raises(InputError, match=r"v: expected shape \(4, 5\), got shape \(3, 5\)"):
+        plant.terms_along(q, np.zeros((3, plant.nv)), np.zeros(4))
+    with pytest.raises(InputError, match=r"t: expected shape \(4,\)"):
+        plant.terms_along(q, q, np.zeros((4, 1)))
+    bad = q.copy()
+    bad[2, 1] = np.nan
+    with pytest.raises(InputError, match=r"q: entry \[2, 1\] is nan"):
+        plant.terms_along(bad, q, np.zeros(4))
+    with pytest.raises(InputError, match=r"currents: expected shape \(4, 3\)"):
+        plant.terms_along(q, q, np.zeros(4), np.zeros(3))

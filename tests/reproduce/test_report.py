@@ -1,10 +1,11 @@
-"""`uvms reproduce` as a function: records at their final place, the bound-validation section."""
+"""`uvms reproduce` as a function: records at their final place, the bound-validation rows."""
 
 from __future__ import annotations
 
 from uvms_dyn.experiment.record import load_run
 from uvms_dyn.reproduce.experiments import Method, RunOutcome
-from uvms_dyn.reproduce.report import bounds_section, reproduce
+from uvms_dyn.reproduce.pipeline import analysed_row
+from uvms_dyn.reproduce.report import reproduce
 
 
 def test_reproduce_returns_records_at_their_final_place(tmp_path):
@@ -16,14 +17,9 @@ def test_reproduce_returns_records_at_their_final_place(tmp_path):
         assert load_run(outcome.record.path).controller == "pid"
 
 
-def test_bounds_section_lists_every_run(fat_run, tmp_path):
-    outcomes = {
-        ("paper_sine", "asmc_pid_fat-sim"): RunOutcome(
-            "paper_sine", Method("asmc_pid_fat", "sim"), fat_run, None
-        ),
-        ("x", "y"): RunOutcome("x", Method("pid"), None, None),
-    }
-    text = bounds_section(outcomes, tmp_path)
-    rows = [line for line in text.splitlines() if line.startswith("| `")]
-    assert len(rows) == 1 and "`asmc_pid_fat-sim`" in rows[0]
+def test_analysed_row_of_a_run_and_of_a_run_without_record(fat_run, tmp_path):
+    outcome = RunOutcome("paper_sine", Method("asmc_pid_fat", "sim"), fat_run, None)
+    row = analysed_row(outcome, tmp_path)
+    assert row.startswith("| `paper_sine` | `asmc_pid_fat-sim` |")
     assert (tmp_path / "bounds" / "paper_sine" / "asmc_pid_fat-sim" / "bounds.json").is_file()
+    assert analysed_row(RunOutcome("x", Method("pid"), None, None), tmp_path) is None

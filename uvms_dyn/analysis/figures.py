@@ -33,6 +33,11 @@ BOUNDS_FIGURES = (
 )
 """File names of :func:`bounds_figures`, in order."""
 
+DPI = 90
+"""Resolution of ``run.png`` and the bound figures [dots per inch]. The figures are made at the
+resolution they are saved with, so that the layout pass and the drawing share one renderer
+and its text measurements."""
+
 SMOOTHING = 1.0
 """Moving-average width of the time-series figures [s] (runs shorter than 10 widths: none)."""
 
@@ -53,7 +58,9 @@ def run_figure(record: RunRecord, folder: Path) -> None:
     """``run.png``: angles and voltages of one run (a ``write_run`` figures callback)."""
     plt = _pyplot()
     joints = [str(j) for j in record.controlled_joints]
-    figure, axes = plt.subplots(len(joints), 2, figsize=(10, 2.2 * len(joints)), squeeze=False)
+    figure, axes = plt.subplots(
+        len(joints), 2, figsize=(10, 2.2 * len(joints)), squeeze=False, dpi=DPI
+    )
     for i, joint in enumerate(joints):
         axes[i, 0].plot(record.t, record.eta_des[:, i], "k--", lw=1, label="desired")
         axes[i, 0].plot(record.t, record.eta[:, i], lw=1.2, label="actual")
@@ -65,7 +72,7 @@ def run_figure(record: RunRecord, folder: Path) -> None:
     axes[-1, 1].set_xlabel("t [s]")
     figure.suptitle(f"{record.scenario_name} / {record.controller}: {record.status}")
     figure.tight_layout()
-    figure.savefig(folder / "run.png", dpi=90)
+    figure.savefig(folder / "run.png", dpi=DPI)
     plt.close(figure)
 
 
@@ -96,7 +103,7 @@ def bounds_figures(analysis: BoundsAnalysis, folder: Path) -> list[str]:
 
     def grid() -> tuple[Any, list[Any]]:
         rows = math.ceil(len(joints) / 2)
-        figure, axes = plt.subplots(rows, 2, figsize=(11, 3.2 * rows), squeeze=False)
+        figure, axes = plt.subplots(rows, 2, figsize=(11, 3.2 * rows), squeeze=False, dpi=DPI)
         for axis in axes.flat[len(joints) :]:
             axis.set_visible(False)
         return figure, list(axes.flat[: len(joints)])
@@ -104,7 +111,7 @@ def bounds_figures(analysis: BoundsAnalysis, folder: Path) -> list[str]:
     def save(figure: Any, name: str) -> None:
         figure.suptitle(title)
         figure.tight_layout()
-        figure.savefig(folder / name, dpi=90)
+        figure.savefig(folder / name, dpi=DPI)
         plt.close(figure)
         names.append(name)
 

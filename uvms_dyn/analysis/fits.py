@@ -9,6 +9,10 @@ L2(dt) projection over the window. Two families of bases: the controllers' own
 state (:func:`fit_state_basis`, Note 2 of the paper); :func:`sweep_time_basis` and
 :func:`sweep_state_basis` sweep the order m and ω. The basis itself is the one the
 controllers use, :mod:`uvms_dyn.legendre`.
+
+The bases of lower orders are leading column blocks of the higher ones (the state bases
+with their columns ordered by polynomial degree), so a sweep over the orders factorises
+only the largest design, once (:func:`nested_least_squares`).
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
+import scipy.linalg
 
 from uvms_dyn import legendre
 from uvms_dyn.errors import InputError
@@ -104,6 +109,40 @@ def window_mask(t: np.ndarray, window: tuple[float, float] | None = None) -> np.
     return mask
 
 
+def nested_least_squares(
+    design: np.ndarray, signal: np.ndarray, sizes: Sequence[int]
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Minimum-norm least squares of ``signal`` on every leading column block of ``design``.
+
+    One Householder QR of the whole design, A = QR, serves every block: the first p columns
+    are A_p = Q R[:, :p], so with z = Qᵀ signal the block's problem is the small one of
+    R[:, :p]. Its singular value decomposition U Σ Vᵀ is that of A_p; singular values at or
+    below ε·max(N, p)·σ_max are dropped, as ``numpy.linalg.lstsq`` does, so a rank-deficient
+    block (a window where its columns are dependent) gets the minimum-norm solution
+    c = V Σ⁺ Uᵀ z. The fitted values are A_p c, as ``lstsq``'s: a residual of the basis itself
+    (exactly orthogonal to it up to rounding, however ill-conditioned the block).
+
+    Args:
+        design: Basis values at the samples, shape (N, P).
+        signal: Signals, shape (N, n).
+        sizes: Block widths p (1 <= p <= P), in any order.
+
+    Returns:
+        Per size: (coefficients shape (p, n), fitted values shape (N, n)).
+    """
+    count = design.shape[0]
+    projected, r = scipy.linalg.qr_multiply(design, signal.T, mode="right")  # zᵀ, R
+    out = []
+    for p in sizes:
+        rows = min(p, r.shape[0])  # the rows of R[:, :p] below p are zero
+        u, sigma, vt = np.linalg.svd(r[:rows, :p], full_matrices=False)
+        keep = sigma > np.finfo(float).eps * max(count, p) * sigma[0]
+        weights = (u[:, keep].T @ projected[:, :rows].T) / sigma[keep, None]
+        coefficients = vt[keep].T @ weights
+        out.append((coefficients, design[:, :p] @ coefficients))
+    return out
+
+
 def least_squares(design: np.ndarray, signal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Minimum-norm least-squares coefficients of ``signal`` on the columns of ``design``.
 
@@ -114,10 +153,10 @@ def least_squares(design: np.ndarray, signal: np.ndarray) -> tuple[np.ndarray, n
     Returns:
         (coefficients shape (p, n), fitted values shape (N, n)). Rank-deficient
         designs (a window where the basis columns are dependent) get the
-        minimum-norm solution; the fitted values are still the projection.
+        minimum-norm solution; the fitted values are still the projection
+        (:func:`nested_least_squares` with the whole design).
     """
-    coefficients, *_ = np.linalg.lstsq(design, signal, rcond=None)
-    return coefficients, design @ coefficients
+    return nested_least_squares(design, signal, [design.shape[1]])[0]
 
 
 def _signal(signal: object, count: int) -> np.ndarray:
@@ -153,15 +192,25 @@ def fit_time_basis(
     Raises:
         InputError: bad order, ω, window or signal shape.
     """
-    m = legendre.checked_order(m)
+    return _time_fits(t, signal, [legendre.checked_order(m)], omega, window)[0]
+
+
+def _time_fits(
+    t: np.ndarray,
+    signal: np.ndarray,
+    orders: Sequence[int],
+    omega: float,
+    window: tuple[float, float] | None,
+) -> list[BestFit]:
+    """:func:`fit_time_basis` for every order (checked orders), from one factorisation."""
     if not (isinstance(omega, int | float | np.floating) and math.isfinite(omega) and omega > 0):
         raise InputError(f"omega: expected a finite basis frequency > 0 [rad/s], got {omega!r}")
     t = np.asarray(t, dtype=float)
     mask = window_mask(t, window)
     values = _signal(signal, t.size)[mask]
-    design = legendre.basis(np.sin(omega * t[mask]), m)
-    coefficients, fitted = least_squares(design, values)
-    return BestFit(t[mask], coefficients, fitted, values - fitted)
+    design = _basis_columns(np.sin(omega * t[mask]), max(orders))
+    fits = nested_least_squares(design, values, [m + 1 for m in orders])
+    return [BestFit(t[mask], c, fitted, values - fitted) for c, fitted in fits]
 
 
 def normalised(eta: np.ndarray, bounds: np.ndarray | None = None) -> np.ndarray:
@@ -223,7 +272,25 @@ def fit_state_basis(
     Raises:
         InputError: bad order, window, inputs or shapes, or ``own_state`` without rates.
     """
-    m = legendre.checked_order(m)
+    return _state_fits(t, eta, signal, [legendre.checked_order(m)], window, inputs, eta_dot)[0]
+
+
+def _state_fits(
+    t: np.ndarray,
+    eta: np.ndarray,
+    signal: np.ndarray,
+    orders: Sequence[int],
+    window: tuple[float, float] | None,
+    inputs: str,
+    eta_dot: np.ndarray | None,
+) -> list[BestFit]:
+    """:func:`fit_state_basis` for every order (checked orders), from one factorisation each.
+
+    The nested designs order their columns by degree: ``own`` [P₀, P₁(x_i), …];
+    ``own_state`` [P₀, P₁(x_i), P₁(v_i), P₂(x_i), P₂(v_i), …]; ``all`` [P₀, P₁(x_1), …,
+    P₁(x_n), P₂(x_1), …], so that order m is the first 1 + m, 1 + 2m or 1 + n·m columns.
+    The coefficients are returned in the documented layout of :func:`fit_state_basis`.
+    """
     if inputs not in STATE_INPUTS:
         raise InputError(f"inputs: {inputs!r} is not one of {list(STATE_INPUTS)}")
     t = np.asarray(t, dtype=float)
@@ -232,27 +299,71 @@ def fit_state_basis(
     angles = _signal(eta, t.size)[mask]
     if angles.shape[1] != values.shape[1]:
         raise InputError(f"eta: {angles.shape[1]} joints but signal has {values.shape[1]} columns")
-    x = normalised(angles)
-    phi = legendre.basis(x, m)  # (N_w, n, m+1)
+    count, n = values.shape
+    top = max(orders)
+    phi = _basis_columns(normalised(angles), top)  # (N_w, n, top+1)
     if inputs == "own_state":
         if eta_dot is None:
             raise InputError("eta_dot: the 'own_state' basis needs the joint rates")
         rates = _signal(eta_dot, t.size)[mask]
         if rates.shape != angles.shape:
             raise InputError(f"eta_dot: shape {rates.shape}, expected {angles.shape}")
-        phi = np.concatenate([phi, legendre.basis(normalised(rates), m)[:, :, 1:]], axis=2)
+        phi_rates = _basis_columns(normalised(rates), top)
     if inputs == "all":
-        design = np.concatenate(
-            [np.ones((x.shape[0], 1)), phi[:, :, 1:].reshape(x.shape[0], -1)], axis=1
-        )
-        coefficients, fitted = least_squares(design, values)
-        return BestFit(t[mask], coefficients, fitted, values - fitted)
-    coefficients = np.empty((phi.shape[2], values.shape[1]))
-    fitted = np.empty_like(values)
-    for i in range(values.shape[1]):
-        c, f = least_squares(phi[:, i, :], values[:, i : i + 1])
-        coefficients[:, i], fitted[:, i] = c[:, 0], f[:, 0]
-    return BestFit(t[mask], coefficients, fitted, values - fitted)
+        design = np.empty((count, 1 + n * top), order="F")
+        design[:, 0] = phi[:, 0, 0]
+        for degree in range(1, top + 1):
+            design[:, 1 + (degree - 1) * n : 1 + degree * n] = phi[:, :, degree]
+        fits = nested_least_squares(design, values, [1 + n * m for m in orders])
+        layouts = [_all_layout(n, m) for m in orders]
+        return [
+            BestFit(t[mask], c[layout], fitted, values - fitted)
+            for (c, fitted), layout in zip(fits, layouts, strict=True)
+        ]
+    coefficients = [np.empty((_own_width(inputs, m), n)) for m in orders]
+    fitted = [np.empty_like(values) for _ in orders]
+    for i in range(n):
+        if inputs == "own":
+            design = phi[:, i, :]
+        else:
+            design = np.empty((count, 1 + 2 * top), order="F")
+            design[:, 0] = phi[:, i, 0]
+            design[:, 1::2] = phi[:, i, 1:]
+            design[:, 2::2] = phi_rates[:, i, 1:]
+        sizes = [_own_width(inputs, m) for m in orders]
+        for k, (c, f) in enumerate(nested_least_squares(design, values[:, i : i + 1], sizes)):
+            layout = np.arange(sizes[k]) if inputs == "own" else _own_state_layout(orders[k])
+            coefficients[k][:, i], fitted[k][:, i] = c[layout, 0], f[:, 0]
+    return [
+        BestFit(t[mask], c, f, values - f) for c, f in zip(coefficients, fitted, strict=True)
+    ]
+
+
+def _basis_columns(x: np.ndarray, m: int) -> np.ndarray:
+    """φ(x) of :func:`uvms_dyn.legendre.basis`, shape x.shape + (m+1,), in reversed memory order.
+
+    Each P_k(x) is one contiguous block (the recursion writes whole blocks, and a design
+    φ(x)[..., :] of 1-D ``x`` is the Fortran-ordered matrix that LAPACK factorises as it is).
+    """
+    block = np.empty((m + 1, *x.shape[::-1]))
+    return legendre.basis(x, m, out=block.T)
+
+
+def _own_width(inputs: str, m: int) -> int:
+    """Columns of the per-joint state basis of order m: 1 + m (``own``), 1 + 2m (``own_state``)."""
+    return 1 + m if inputs == "own" else 1 + 2 * m
+
+
+def _own_state_layout(m: int) -> np.ndarray:
+    """Nested column of each documented ``own_state`` coefficient [1, φ₁..φ_m(x), φ₁..φ_m(v)]."""
+    degrees = np.arange(1, m + 1)
+    return np.concatenate([[0], 2 * degrees - 1, 2 * degrees])
+
+
+def _all_layout(n: int, m: int) -> np.ndarray:
+    """Nested column of each documented ``all`` coefficient [1, φ₁..φ_m(x_1), …, φ_m(x_n)]."""
+    joint, degree = np.divmod(np.arange(n * m), m)  # documented order: joint-major
+    return np.concatenate([[0], 1 + degree * n + joint])
 
 
 def _orders(orders: Sequence[int]) -> np.ndarray:
@@ -282,7 +393,7 @@ def sweep_time_basis(
         The sweep; rms and peak have shape (len(omegas), len(orders), n).
     """
     m_values = _orders(orders)
-    fits = [[fit_time_basis(t, signal, int(m), float(w), window) for m in m_values] for w in omegas]
+    fits = [_time_fits(t, signal, m_values.tolist(), float(w), window) for w in omegas]
     return FitSweep(
         m_values,
         np.array(omegas, dtype=float),
@@ -315,7 +426,7 @@ def sweep_state_basis(
         The sweep; rms and peak have shape (1, len(orders), n).
     """
     m_values = _orders(orders)
-    fits = [fit_state_basis(t, eta, signal, int(m), window, inputs, eta_dot) for m in m_values]
+    fits = _state_fits(t, eta, signal, m_values.tolist(), window, inputs, eta_dot)
     return FitSweep(
         m_values,
         np.array([np.nan]),

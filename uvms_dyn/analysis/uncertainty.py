@@ -271,32 +271,31 @@ def _dynamics_rows(
 ) -> dict[str, np.ndarray]:
     """Joint-space controlled rows [N m] of every plant term at each sample, shape (N, n)."""
     t, q, v = arrays["t"], arrays["q"], arrays["q_dot"]
-    count, n = t.size, columns.size
     current = plant.water.current
     still_water = isinstance(current, ConstantCurrent) and not np.any(current.velocity(0.0))
-    still = (
-        plant
-        if still_water
-        else Plant(plant.arm, dataclasses.replace(plant.water, current=ConstantCurrent()))
-    )
-    rows = {term.name: np.empty((count, n)) for term in TERMS if term.group != "actuator"}
+    terms = plant.terms_along(q, v, t)
+    calm = terms if still_water else plant.terms_along(q, v, t, np.zeros((t.size, 3)))
     qdd_c = plant.arm.angle_map(columns).rate_to_joint(arrays["eta_ddot"])
     qdd_h = arrays["q_ddot"][:, held]
-    cc, ch = np.ix_(columns, columns), np.ix_(columns, held)
-    for k in range(count):
-        terms = plant.terms(q[k], v[k], float(t[k]))
-        calm = terms if still_water else still.terms(q[k], v[k], float(t[k]))
-        rows["inertia_rigid"][k] = terms.mass_rigid[cc] @ qdd_c[k]
-        rows["inertia_added"][k] = terms.mass_added[cc] @ qdd_c[k]
-        rows["held_coupling"][k] = terms.mass[ch] @ qdd_h[k]
-        rows["coriolis_rigid"][k] = terms.coriolis_rigid[columns]
-        rows["added_mass_coriolis"][k] = calm.added_mass[columns]
-        rows["gravity"][k] = terms.gravity[columns]
-        rows["buoyancy"][k] = terms.buoyancy[columns]
-        rows["drag"][k] = calm.drag[columns]
-        change = (terms.added_mass - calm.added_mass) + (terms.drag - calm.drag)
-        rows["current"][k] = change[columns]
-    return rows
+    change = (terms.added_mass - calm.added_mass) + (terms.drag - calm.drag)
+    return {
+        "inertia_rigid": _block_times(terms.mass_rigid, columns, columns, qdd_c),
+        "inertia_added": _block_times(terms.mass_added, columns, columns, qdd_c),
+        "held_coupling": _block_times(terms.mass, columns, held, qdd_h),
+        "coriolis_rigid": terms.coriolis_rigid[:, columns],
+        "added_mass_coriolis": calm.added_mass[:, columns],
+        "gravity": terms.gravity[:, columns],
+        "buoyancy": terms.buoyancy[:, columns],
+        "drag": calm.drag[:, columns],
+        "current": change[:, columns],
+    }
+
+
+def _block_times(
+    matrices: np.ndarray, rows: np.ndarray, columns: np.ndarray, x: np.ndarray
+) -> np.ndarray:
+    """matrices[k][rows, columns] @ x[k] at every sample k: shape (N, len(rows))."""
+    return np.einsum("kij,kj->ki", matrices[:, rows[:, None], columns], x)
 
 
 def delayed_command(U: np.ndarray, delays: np.ndarray, substeps: int) -> np.ndarray:

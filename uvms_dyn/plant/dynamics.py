@@ -31,6 +31,7 @@ from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
+from numba import njit
 from numpy.typing import ArrayLike
 
 from uvms_dyn import validate
@@ -90,6 +91,9 @@ def chain_layout(model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
 
 class DynamicsTerms(NamedTuple):
     """The separate terms of M q̈ + b = τ at one state; forces [N m | N], shape (nv,).
+
+    :meth:`Plant.terms_along` returns the same fields along a trajectory, each with a leading
+    sample axis.
 
     Attributes:
         mass_rigid: M_RB(q), shape (nv, nv).
@@ -169,6 +173,45 @@ class Energy(NamedTuple):
     def total(self) -> float:
         """Kinetic plus potential energy [J]."""
         return self.kinetic + self.potential_gravity + self.potential_buoyancy
+
+
+@njit(cache=True)
+def _hydro_along(
+    chain, tree, link_ints, link_values, strips, q, v, currents, added, b_added, b_drag, b_buoyancy
+):
+    """:func:`~uvms_dyn.plant.kernels.hydro.hydro_terms` at every sample k, into row k of outputs.
+
+    q, v: shape (N, nv); currents: shape (N, 3); added: shape (N, nv, nv); b_added, b_drag,
+    b_buoyancy: shape (N, nv). One compiled loop: the per-call dispatch, which costs more
+    than the arithmetic on a 5-joint arm, is paid once.
+    """
+    for k in range(q.shape[0]):
+        terms = hydro_kernels.hydro_terms(
+            chain, tree, link_ints, link_values, strips, q[k], v[k], currents[k]
+        )
+        added[k] = terms[0]
+        b_added[k] = terms[1]
+        b_drag[k] = terms[2]
+        b_buoyancy[k] = terms[3]
+
+
+def _samples(name: str, value: object, shape: tuple[int | None, ...]) -> np.ndarray:
+    """``value`` as a finite, C-contiguous float array of ``shape`` (None: any length)."""
+    try:
+        array = np.ascontiguousarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name}: expected numbers, got {type(value).__name__} ({exc})") from None
+    fits = array.ndim == len(shape) and all(
+        n is None or n == m for n, m in zip(shape, array.shape, strict=True)
+    )
+    if not fits:
+        parts = ["N" if n is None else str(n) for n in shape]
+        expected = "(" + ", ".join(parts) + ("," if len(parts) == 1 else "") + ")"
+        raise InputError(f"{name}: expected shape {expected}, got shape {array.shape}")
+    if not np.all(np.isfinite(array)):
+        index = tuple(int(i[0]) for i in np.nonzero(~np.isfinite(array)))
+        raise InputError(f"{name}: entry {list(index)} is {array[index]}, expected a finite number")
+    return array
 
 
 def _time(t: object) -> float:
@@ -306,6 +349,57 @@ class Plant:
         nonlinear = pin.nonLinearEffects(self.model, self.data, q, v).copy()
         gravity = pin.computeGeneralizedGravity(self.model, self.data, q).copy()
         added, b_added, b_drag, b_buoyancy, *_ = self._hydro(q, v, current)
+        return DynamicsTerms(
+            mass_rigid, added, nonlinear - gravity, gravity, b_buoyancy, b_added, b_drag
+        )
+
+    def terms_along(
+        self, q: ArrayLike, v: ArrayLike, t: ArrayLike, currents: ArrayLike | None = None
+    ) -> DynamicsTerms:
+        """:meth:`terms` at every sample of a trajectory, each field with a leading sample axis.
+
+        The arguments are validated once; the loop then calls Pinocchio (``crba``,
+        ``nonLinearEffects``, ``computeGeneralizedGravity``) into preallocated arrays and the
+        compiled hydrodynamics once for all samples, so sample k equals
+        ``terms(q[k], v[k], t[k])``.
+
+        Args:
+            q: Joint positions [rad], shape (N, nv).
+            v: Joint velocities [rad/s], shape (N, nv).
+            t: Sample times [s], shape (N,) (for the current).
+            currents: World current velocities [m/s], shape (N, 3), instead of the water's
+                current at ``t`` (zeros: the same states in still water).
+
+        Returns:
+            The terms: mass_rigid and mass_added of shape (N, nv, nv), the forces of shape
+            (N, nv).
+
+        Raises:
+            InputError: wrong shape or non-finite entry (names the argument and the sample).
+        """
+        q = _samples("q", q, (None, self.nv))
+        count = q.shape[0]
+        v = _samples("v", v, (count, self.nv))
+        times = _samples("t", t, (count,))
+        if currents is None:
+            currents = self.water.current.velocities(times)
+        currents = _samples("currents", currents, (count, 3))
+        model, data, nv = self.model, self.data, self.nv
+        mass_rigid = np.empty((count, nv, nv))
+        nonlinear = np.empty((count, nv))
+        gravity = np.empty((count, nv))
+        mass_view, nle_view, gravity_view = self._mass_view, self._nle_view, data.g
+        for k in range(count):
+            pin.crba(model, data, q[k])
+            mass_rigid[k] = mass_view
+            pin.nonLinearEffects(model, data, q[k], v[k])
+            nonlinear[k] = nle_view
+            pin.computeGeneralizedGravity(model, data, q[k])
+            gravity[k] = gravity_view
+        mass_rigid = np.triu(mass_rigid) + np.swapaxes(np.triu(mass_rigid, 1), 1, 2)
+        added = np.empty((count, nv, nv))
+        b_added, b_drag, b_buoyancy = (np.empty((count, nv)) for _ in range(3))
+        _hydro_along(*self._constants, q, v, currents, added, b_added, b_drag, b_buoyancy)
         return DynamicsTerms(
             mass_rigid, added, nonlinear - gravity, gravity, b_buoyancy, b_added, b_drag
         )

@@ -3,15 +3,14 @@
 Section 4 of the paper runs both joint-step sets (Tables 2, 3) and the eq. 32 sinusoid
 (Tables 4, 5). :data:`METHODS` are the proposed controller (``asmc_pid_fat``) and the
 comparison method (``fat_zirkohi``, a reconstruction of [17]), each with the paper's
-literal gains and with the ``sim`` preset, and the baselines; :func:`run_experiments`
-runs each method on each paper scenario (in worker processes when asked; every run is
-deterministic) and writes one run directory each.
+literal gains and with the ``sim`` preset, and the baselines; :func:`run_method` runs one
+method on one paper scenario (every run is deterministic) and writes its run directory.
+:mod:`uvms_dyn.reproduce.pipeline` runs them all in worker processes.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -86,63 +85,36 @@ class RunOutcome:
 PAPER_SCENARIOS = ("paper_step1", "paper_step2", "paper_sine")
 
 
-def _run_one(
+def run_method(
+    out: Path,
     scenario_name: str,
     method: Method,
-    quick: bool,
-    progress: bool | None,
-    overrides: Sequence[str] = (),
-) -> tuple[RunRecord | None, str | None]:
-    """Run one method on one paper scenario (a worker job: plain, picklable arguments)."""
-    scenario = paper_scenario(scenario_name, quick, overrides)
-    try:
-        return simulate(scenario, method.controller, preset=method.preset, progress=progress), None
-    except SimulationDiverged as exc:
-        return exc.record, str(exc)
-
-
-def run_experiments(
-    out: Path,
-    methods: Sequence[Method] = METHODS,
     quick: bool = False,
-    progress: bool | None = None,
-    log: Callable[[str], None] = print,
-    jobs: int = 1,
     overrides: Sequence[str] = (),
-) -> dict[tuple[str, str], RunOutcome]:
-    """Run every paper scenario with every method, one run directory each.
+    progress: bool | None = None,
+) -> RunOutcome:
+    """Run one method on one paper scenario into ``out/<scenario>/<method label>/``.
 
     Args:
-        out: Folder for the runs: ``out/<scenario>/<method label>/``.
-        methods: Controllers and presets.
-        quick: Shorten every run to :data:`QUICK_DURATIONS` (a smoke test).
-        progress: Progress lines (see
-            :func:`uvms_dyn.experiment.loop.simulate`); off with jobs > 1.
-        log: Where one line per run goes.
-        jobs: Worker processes (1: run in this process). Each run is deterministic, so
-            the results do not depend on it.
-        overrides: ``key=value`` overrides of every paper scenario (``--arm``: ``arm.urdf``).
+        out: Folder of the runs.
+        scenario_name: One of :data:`PAPER_SCENARIOS`.
+        method: The controller and preset.
+        quick: Shorten the run to :data:`QUICK_DURATIONS` (a smoke test).
+        overrides: ``key=value`` overrides of the scenario (``--arm``: ``arm.urdf``).
+        progress: Progress lines (see :func:`uvms_dyn.experiment.loop.simulate`).
 
     Returns:
-        (scenario name, method label) → outcome, in scenario then method order.
+        The outcome, its record (partial when the run diverged) at its run directory.
     """
-    tasks = [(name, method) for name in PAPER_SCENARIOS for method in methods]
-    if jobs > 1:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = [
-                pool.submit(_run_one, name, m, quick, False, overrides) for name, m in tasks
-            ]
-            results = [future.result() for future in futures]
-    else:
-        results = [_run_one(name, m, quick, progress, overrides) for name, m in tasks]
-    outcomes: dict[tuple[str, str], RunOutcome] = {}
-    for (name, method), (record, error) in zip(tasks, results, strict=True):
-        if record is not None:
-            record = write_run(record, out / name / method.label)
-        status = "ok" if error is None else f"DIVERGED: {error}"
-        log(f"  {name:<12} {method.label:<22} {status}")
-        outcomes[(name, method.label)] = RunOutcome(name, method, record, error)
-    return outcomes
+    scenario = paper_scenario(scenario_name, quick, overrides)
+    error = None
+    try:
+        record = simulate(scenario, method.controller, preset=method.preset, progress=progress)
+    except SimulationDiverged as exc:
+        record, error = exc.record, str(exc)
+    if record is not None:
+        record = write_run(record, out / scenario_name / method.label)
+    return RunOutcome(scenario_name, method, record, error)
 
 
 def paper_scenario(name: str, quick: bool = False, overrides: Sequence[str] = ()) -> Scenario:

@@ -9,6 +9,8 @@ the paper's values beside ours, and the paper's "reduced by" percentages beside 
 Figures in the manner of Figs. 3, 4 and 5 (:mod:`uvms_dyn.analysis.figures`), plus one
 the paper could not draw: the true lumped uncertainty H beside the controller's Ĥ. The
 report ends with the bound validation of every run (:mod:`uvms_dyn.analysis.bounds`).
+The runs, their analyses, pages and the figures are jobs of one pool of worker processes
+(:mod:`uvms_dyn.reproduce.pipeline`).
 
 Nothing here is tuned to the paper: every parameter is the scenario file's and
 the controller preset's, and the report says where our numbers differ.
@@ -24,22 +26,20 @@ from pathlib import Path
 import numpy as np
 
 from uvms_dyn.analysis import figures, summary
-from uvms_dyn.analysis.bounds import analyse
-from uvms_dyn.analysis.output import write_bounds_files
-from uvms_dyn.errors import InputError, RunRecordError
+from uvms_dyn.errors import InputError
 from uvms_dyn.experiment.atomic import new_directory
 from uvms_dyn.experiment.record import RunRecord
+from uvms_dyn.reproduce import pipeline
 from uvms_dyn.reproduce.experiments import (
     COMPARISON,
     METHODS,
-    PAGE_METHODS,
+    PAPER_SCENARIOS,
     PROPOSED,
     Method,
     RunOutcome,
-    run_experiments,
 )
+from uvms_dyn.reproduce.pipeline import FigureSpec
 from uvms_dyn.reproduce.tables import TABLES, comparison_notes, table_markdown
-from uvms_dyn.viz.playback import playback_page
 
 
 def report_markdown(
@@ -48,7 +48,7 @@ def report_markdown(
     quick: bool,
     figure_names: Sequence[str],
 ) -> str:
-    """The whole ``report.md`` but its bound-validation section (:func:`bounds_section`)."""
+    """The whole ``report.md`` but its bound-validation section (one row per run)."""
     scenarios = {o.scenario: o for o in outcomes.values() if o.record is not None}
     lines = [
         "# uvms reproduce: Yang et al. 2020, Section 4, in simulation",
@@ -97,84 +97,57 @@ def report_markdown(
     return "\n".join(lines)
 
 
-def write_figures(
-    outcomes: Mapping[tuple[str, str], RunOutcome], methods: Sequence[Method], folder: Path
-) -> list[str]:
-    """Figures in the manner of Figs. 3-5 and the H/Ĥ comparison; returns the file names.
+def figure_specs(methods: Sequence[Method]) -> list[FigureSpec]:
+    """Figures in the manner of Figs. 3-5 and the H/Ĥ comparison, in the report's order.
 
     One set per preset run by both the proposed and the comparison method, named
-    ``fig3a_step1_<preset>.png`` …; partial (diverged) runs are drawn up to their end.
+    ``fig3a_step1_<preset>.png`` … (drawn by :func:`draw_figure`).
     """
-    names: list[str] = []
-    presets = [
-        m.preset
-        for m in methods
-        if m.controller == PROPOSED and Method(COMPARISON, m.preset) in methods
-    ]
-    for preset in presets:
-        pair = (Method(PROPOSED, preset), Method(COMPARISON, preset))
-        names += _figure_set(outcomes, pair, folder, preset or "default")
-    return names
+    specs = []
+    for m in methods:
+        if m.controller != PROPOSED or Method(COMPARISON, m.preset) not in methods:
+            continue
+        labels = (m.label, Method(COMPARISON, m.preset).label)
+        suffix = m.preset or "default"
+        specs += [
+            FigureSpec(f"fig3a_step1_{suffix}.png", "step", "paper_step1", labels),
+            FigureSpec(f"fig3b_step2_{suffix}.png", "step", "paper_step2", labels),
+            FigureSpec(f"fig4_sine_{suffix}.png", "sine", "paper_sine", labels),
+            FigureSpec(f"fig5_voltage_{suffix}.png", "voltage", "paper_sine", labels),
+            FigureSpec(f"uncertainty_sine_{suffix}.png", "uncertainty", "paper_sine", labels),
+        ]
+    return specs
 
 
-def _figure_set(
-    outcomes: Mapping[tuple[str, str], RunOutcome],
-    pair: tuple[Method, Method],
-    folder: Path,
-    suffix: str,
-) -> list[str]:
-    """The figures of one (proposed, comparison) pair of methods; returns the file names."""
-    names: list[str] = []
+def draw_figure(spec: FigureSpec, runs: list[tuple[str, RunRecord]], folder: Path) -> bool:
+    """Draw one figure of :func:`figure_specs` into ``folder``; return whether it was drawn.
 
-    def runs(scenario: str) -> list[tuple[str, RunRecord]]:
-        found = [(m.label, outcomes.get((scenario, m.label))) for m in pair]
-        return [(label, o.record) for label, o in found if o is not None and o.record is not None]
+    Args:
+        spec: The figure.
+        runs: (label, record) of its runs that have a record (partial, diverged runs are
+            drawn up to their end).
+        folder: The report folder.
 
-    for scenario, stem in (("paper_step1", "fig3a_step1"), ("paper_step2", "fig3b_step2")):
-        step = runs(scenario)
-        if step:
-            name = f"{stem}_{suffix}.png"
-            figures.step_responses(step, folder / name, f"Step response ({scenario}), cf. Fig. 3")
-            names.append(name)
-    sine = runs("paper_sine")
-    if not sine:
-        return names
-    name = f"fig4_sine_{suffix}.png"
-    figures.sine_tracking(sine, folder / name, "Sinusoid tracking (eq. 32), cf. Fig. 4")
-    names.append(name)
-    name = f"fig5_voltage_{suffix}.png"
-    figures.control_voltages(sine, folder / name, "cf. Fig. 5")
-    names.append(name)
-    label, proposed = sine[0]
-    if np.isfinite(proposed.H_hat).all():
-        name = f"uncertainty_sine_{suffix}.png"
-        title = f"Lumped uncertainty H vs the estimate Ĥ, {label}, paper_sine"
-        figures.uncertainty_estimate(proposed, folder / name, title)
-        names.append(name)
-    return names
-
-
-def bounds_section(outcomes: Mapping[tuple[str, str], RunOutcome], folder: Path) -> str:
-    """The bound-validation section of the report (markdown), one table row per run.
-
-    Analyses every run of ``outcomes`` that holds a record (a diverged run: its samples
-    up to the divergence) and writes its ``bounds.json`` and figures into
-    ``folder/bounds/<scenario>/<label>/``.
+    Returns:
+        False when there is nothing to draw: no run, or for the H/Ĥ comparison a first run
+        without a finite Ĥ.
     """
-    rows = []
-    for (scenario, label), outcome in sorted(outcomes.items()):
-        if outcome.record is None:
-            continue
-        try:
-            analysis = analyse(outcome.record)
-        except (InputError, RunRecordError) as exc:
-            rows.append(summary.unanalysed_row(scenario, label, str(exc)))
-            continue
-        target = folder / "bounds" / scenario / label
-        target.mkdir(parents=True, exist_ok=True)
-        write_bounds_files(analysis, target)
-        rows.append(summary.bounds_row(scenario, label, analysis, bool(outcome.error)))
-    return summary.bounds_markdown(rows)
+    if not runs:
+        return False
+    path = folder / spec.name
+    if spec.kind == "step":
+        figures.step_responses(runs, path, f"Step response ({spec.scenario}), cf. Fig. 3")
+    elif spec.kind == "sine":
+        figures.sine_tracking(runs, path, "Sinusoid tracking (eq. 32), cf. Fig. 4")
+    elif spec.kind == "voltage":
+        figures.control_voltages(runs, path, "cf. Fig. 5")
+    else:
+        label, record = runs[0]
+        if not np.isfinite(record.H_hat).all():
+            return False
+        title = f"Lumped uncertainty H vs the estimate Ĥ, {label}, {spec.scenario}"
+        figures.uncertainty_estimate(record, path, title)
+    return True
 
 
 # --------------------------------------------------------------------------- the command
@@ -193,7 +166,7 @@ def reproduce(
     """Run the paper's experiments and write ``out/report.md``, the figures and every run.
 
     The report ends with the bound validation of every run (true H against Ĥ and ρ̂,
-    :func:`bounds_section`, details in ``out/bounds/``).
+    details in ``out/bounds/``).
 
     The runs of :data:`PAGE_METHODS` also get a standalone playback page,
     ``<scenario>/<method>/playback.html``. The folder is built in a temporary sibling and
@@ -221,14 +194,21 @@ def reproduce(
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise InputError(f"jobs: expected an integer >= 1 (worker processes), got {jobs!r}")
     with new_directory(target, force) as staging:
-        outcomes = run_experiments(staging, methods, quick, progress, log, workers, overrides)
-        for (name, label), outcome in outcomes.items():
-            if outcome.method in PAGE_METHODS and outcome.record is not None:
-                page = playback_page(staging / name / label)
-                log(f"  {name:<12} {label:<22} {page.replace(str(staging), str(target))}")
-        figure_names = write_figures(outcomes, methods, staging)
+        results, figure_names = pipeline.execute(
+            staging,
+            [(name, method) for name in PAPER_SCENARIOS for method in methods],
+            figure_specs(methods),
+            draw_figure,
+            quick,
+            overrides,
+            workers,
+            progress,
+            lambda line: log(line.replace(str(staging), str(target))),
+        )
+        outcomes = {key: result.outcome for key, result in results.items()}
         text = report_markdown(outcomes, methods, quick, figure_names)
-        text += "\n" + bounds_section(outcomes, staging)
+        rows = [results[key].row for key in sorted(results) if results[key].row is not None]
+        text += "\n" + summary.bounds_markdown(rows)
         (staging / "report.md").write_text(text)
     moved = {
         key: dataclasses.replace(
