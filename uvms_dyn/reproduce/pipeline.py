@@ -140,7 +140,7 @@ def execute(
         folder: The report folder (runs in ``<scenario>/<label>/``, analyses in ``bounds/``).
         tasks: (scenario name, method) of each run.
         figures: The figures of the report.
-        draw: ``draw(spec, runs, folder)`` draws one figure from the (label, record) of its
+        draw: ``draw(figure, runs, folder)`` draws one figure from the (label, record) of its
             runs that have a record, and says whether it did (a module-level function: it
             goes to the workers).
         quick: Shorten every run (a smoke test).

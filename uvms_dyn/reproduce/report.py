@@ -119,11 +119,11 @@ def figure_specs(methods: Sequence[Method]) -> list[FigureSpec]:
     return specs
 
 
-def draw_figure(spec: FigureSpec, runs: list[tuple[str, RunRecord]], folder: Path) -> bool:
+def draw_figure(figure: FigureSpec, runs: list[tuple[str, RunRecord]], folder: Path) -> bool:
     """Draw one figure of :func:`figure_specs` into ``folder``; return whether it was drawn.
 
     Args:
-        spec: The figure.
+        figure: What to draw.
         runs: (label, record) of its runs that have a record (partial, diverged runs are
             drawn up to their end).
         folder: The report folder.
@@ -134,18 +134,18 @@ def draw_figure(spec: FigureSpec, runs: list[tuple[str, RunRecord]], folder: Pat
     """
     if not runs:
         return False
-    path = folder / spec.name
-    if spec.kind == "step":
-        figures.step_responses(runs, path, f"Step response ({spec.scenario}), cf. Fig. 3")
-    elif spec.kind == "sine":
+    path = folder / figure.name
+    if figure.kind == "step":
+        figures.step_responses(runs, path, f"Step response ({figure.scenario}), cf. Fig. 3")
+    elif figure.kind == "sine":
         figures.sine_tracking(runs, path, "Sinusoid tracking (eq. 32), cf. Fig. 4")
-    elif spec.kind == "voltage":
+    elif figure.kind == "voltage":
         figures.control_voltages(runs, path, "cf. Fig. 5")
     else:
         label, record = runs[0]
         if not np.isfinite(record.H_hat).all():
             return False
-        title = f"Lumped uncertainty H vs the estimate Ĥ, {label}, {spec.scenario}"
+        title = f"Lumped uncertainty H vs the estimate Ĥ, {label}, {figure.scenario}"
         figures.uncertainty_estimate(record, path, title)
     return True
 
