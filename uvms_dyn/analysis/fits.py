@@ -119,8 +119,10 @@ def nested_least_squares(
     R[:, :p]. Its singular value decomposition U Σ Vᵀ is that of A_p; singular values at or
     below ε·max(N, p)·σ_max are dropped, as ``numpy.linalg.lstsq`` does, so a rank-deficient
     block (a window where its columns are dependent) gets the minimum-norm solution
-    c = V Σ⁺ Uᵀ z. The fitted values are A_p c, as ``lstsq``'s: a residual of the basis itself
-    (exactly orthogonal to it up to rounding, however ill-conditioned the block).
+    c = V Σ⁺ Uᵀ z. The fitted values are A_p c, as ``lstsq`` forms them: signal − A_p c is the
+    residual of actual coefficients on the basis itself, whose RMS exceeds the optimum only to
+    second order in their rounding errors however ill-conditioned the block (the projection
+    Q U Uᵀ z would be off to first order in ε times its condition number).
 
     Args:
         design: Basis values at the samples, shape (N, P).
