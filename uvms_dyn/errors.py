@@ -16,6 +16,10 @@ joint, and the value that was received.
     ├── ViewerError         the meshcat viewer could not start or show something
     └── CampaignError       a campaign file, its output folder or its Dask cluster is unusable
         └── CampaignInterrupted    the user pressed Ctrl-C; the finished runs are stored
+
+Input that is accepted but doubtful (an arm description a careful user would still load, e.g.
+an inertia that breaks the triangle inequality) gives a :class:`UvmsWarning` through Python's
+:mod:`warnings`; ``load_arm(strict=True)`` and ``--strict`` turn every one into the error.
 """
 
 from __future__ import annotations
@@ -27,6 +31,10 @@ from typing import Any
 
 class UvmsError(Exception):
     """Base class of every error raised on purpose by uvms-dyn."""
+
+
+class UvmsWarning(UserWarning):
+    """Base class of every warning uvms-dyn gives on purpose (doubtful but accepted input)."""
 
 
 class ModelError(UvmsError):

@@ -3,6 +3,11 @@
 Build one with :func:`make_controller` (``controller_names()`` lists them) and
 call it once per sample: ``U = controller(t, eta, eta_dot, Reference(...))``.
 See :mod:`uvms_control.base` for the protocol, units and conventions.
+
+Bring your own: subclass :class:`ControllerBase` (parameters from
+:class:`uvms_control.params.ControllerParams`), call :func:`register` with its presets
+when the module is imported, and run it with ``uvms run SCENARIO -c package.module:NAME``
+(``examples/`` holds one).
 """
 
 from . import asmc_pid_fat, computed_torque, fat_zirkohi, pid, smc
@@ -15,6 +20,7 @@ from .base import (
     controller_names,
     make_controller,
     preset_params,
+    register,
     registered,
 )
 from .computed_torque import PaperUnitsModel
@@ -33,6 +39,7 @@ __all__ = [
     "make_controller",
     "pid",
     "preset_params",
+    "register",
     "registered",
     "smc",
 ]

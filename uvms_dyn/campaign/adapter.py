@@ -24,6 +24,7 @@ from typing import Any
 from uvms_control import registered
 
 from uvms_dyn.experiment.build import build_plant
+from uvms_dyn.experiment.controller_spec import resolve_controller
 from uvms_dyn.experiment.loop import simulate
 from uvms_dyn.experiment.record import RunRecord, write_run
 from uvms_dyn.experiment.scenario import Scenario, load_scenario, resolve_path, with_duration
@@ -41,7 +42,7 @@ class RunRequest:
         overrides: ``key=value`` scenario overrides (arm, controllers, sweep point,
             drawn parameters, seed), applied in order.
         duration: Simulated time [s] replacing the scenario's, or None.
-        controller: Controller registry name.
+        controller: Controller: a registry name or a user's ``package.module:NAME``.
         preset: Controller preset, or None for the scenario's (else the default).
         oracle_overrides: Overrides of the scenario whose plant is handed to a
             model-based controller as its model (the nominal plant), or None to hand
@@ -146,7 +147,8 @@ def simulate_run(request: RunRequest) -> RunRecord:
         ControllerError: unknown controller, preset or parameter.
     """
     scenario = load(request.scenario, request.overrides, request.duration)
-    wants_model = "model" in registered(request.controller).context_arguments
+    entry = registered(resolve_controller(request.controller).registry_name)
+    wants_model = "model" in entry.context_arguments
     oracle_plant = None
     if wants_model and request.oracle_overrides is not None:
         nominal = load(request.scenario, request.oracle_overrides, request.duration)

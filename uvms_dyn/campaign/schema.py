@@ -38,11 +38,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from uvms_control import controller_names, preset_params
 
 from uvms_dyn import assets
 from uvms_dyn.campaign import adapter
 from uvms_dyn.errors import CampaignError, UvmsError, did_you_mean
+from uvms_dyn.experiment.controller_spec import ControllerSpec, resolve_controller
 
 TOP_KEYS = (
     "name", "description", "scenario", "scenarios", "duration", "controllers", "samples",
@@ -56,24 +56,6 @@ RESERVED_KEYS = {
     "controllers.names": "the campaign's controllers set it",
     "arm.urdf": "--arm sets it",
 }
-
-
-@dataclass(frozen=True)
-class ControllerSpec:
-    """One controller of a campaign.
-
-    Attributes:
-        name: Registry name.
-        preset: Preset (``NAME@PRESET``), or None for the scenario's (else the default).
-    """
-
-    name: str
-    preset: str | None
-
-    @property
-    def label(self) -> str:
-        """``NAME`` or ``NAME@PRESET``, as written in the campaign file."""
-        return self.name if self.preset is None else f"{self.name}@{self.preset}"
 
 
 @dataclass(frozen=True)
@@ -389,20 +371,12 @@ def _controllers(data: Mapping[str, Any], where: _Where) -> tuple[ControllerSpec
     value = data.get("controllers")
     if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
         raise where.error("controllers", value, "expected a non-empty list of NAME or NAME@PRESET")
-    valid = controller_names()
     specs = []
     for text in value:
-        name, _, preset = text.partition("@")
-        if name not in valid:
-            hint = did_you_mean(name, valid)
-            raise where.error(
-                "controllers", text, f"unknown controller {name!r}{hint}; valid: {valid}"
-            )
         try:
-            preset_params(name, preset or None)
+            specs.append(resolve_controller(text))
         except UvmsError as exc:
             raise where.error("controllers", text, str(exc)) from None
-        specs.append(ControllerSpec(name, preset or None))
     labels = [spec.label for spec in specs]
     if len(set(labels)) != len(labels):
         raise where.error("controllers", value, "names a controller twice")

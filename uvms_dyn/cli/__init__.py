@@ -8,8 +8,10 @@ error bound against the true H (:mod:`.bounds`); ``uvms view`` replays a run or 
 scenario live in the browser (:mod:`.view`); ``uvms campaign FILE`` runs a Monte Carlo
 study or sweep on Dask with paired statistics (:mod:`.campaign`). Each module adds its sub-parser
 (``add_parser``) and runs it (``execute``); options shared by several are in
-:mod:`.common`. Every sub-command turns a
-:class:`~uvms_dyn.errors.UvmsError` into a one-line message on stderr and exit status 2;
+:mod:`.common`. ``uvms check URDF`` runs the dynamics identities on any arm (:mod:`.check`).
+Every sub-command turns a
+:class:`~uvms_dyn.errors.UvmsError` into a one-line message on stderr and exit status 2,
+and prints each :class:`~uvms_dyn.errors.UvmsWarning` as one line ``uvms: warning: …``;
 anything else is a bug and keeps its traceback.
 """
 
@@ -17,12 +19,14 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from collections.abc import Sequence
+from typing import Any
 
-from uvms_dyn.cli import bounds, campaign, model, reproduce, run, view
-from uvms_dyn.errors import UvmsError
+from uvms_dyn.cli import bounds, campaign, check, model, reproduce, run, view
+from uvms_dyn.errors import UvmsError, UvmsWarning
 
-COMMANDS = (model, run, reproduce, bounds, campaign, view)
+COMMANDS = (model, check, run, reproduce, bounds, campaign, view)
 """The sub-command modules, in the order ``uvms --help`` lists them."""
 
 
@@ -35,9 +39,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(message: Any, category: type[Warning], *args: Any, **kwargs: Any) -> None:
+    """Print a UvmsWarning as one line on stderr; any other warning as Python does."""
+    if issubclass(category, UvmsWarning):
+        print(f"uvms: warning: {message}", file=sys.stderr)
+    else:
+        _python_show_warning(message, category, *args, **kwargs)
+
+
+_python_show_warning = warnings.showwarning
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``uvms`` command; return its exit status."""
     args = build_parser().parse_args(argv)
+    warnings.showwarning = _show_warning
     try:
         return int(args.execute(args))
     except UvmsError as exc:

@@ -1,11 +1,12 @@
 """Building a run from a scenario: its plant, and a controller wired to it.
 
 :func:`build_plant` assembles the arm, the water with its current and the actuators
-with the scenario's overrides; :func:`make_controller_for` builds a controller with
-the scenario's preset and parameters and hands the context arguments a controller
-asks for (the oracle's model, the actuator gains λ and valve deadbands U₀ of the
-controlled joints). :func:`preset_name` names the preset a controller's parameters
-equal, for the run's provenance.
+with the scenario's overrides; :func:`make_controller_for` builds a controller, named as
+users write it (``NAME[@PRESET]`` or ``package.module:NAME[@PRESET]``,
+:mod:`uvms_dyn.experiment.controller_spec`), with the scenario's preset and parameters,
+and hands the context arguments a controller asks for (the oracle's model, the actuator
+gains λ and valve deadbands U₀ of the controlled joints). :func:`preset_name` names the
+preset a controller's parameters equal, for the run's provenance.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import numpy as np
 from uvms_control import make_controller, registered
 
 from uvms_dyn.errors import ControllerError, InputError, ScenarioError
+from uvms_dyn.experiment.controller_spec import resolve_controller
 from uvms_dyn.experiment.oracle import PaperUnitsPlant
 from uvms_dyn.experiment.scenario import Scenario
 from uvms_dyn.plant.actuator import ActuatorBank
@@ -52,15 +54,24 @@ def make_controller_for(
 
     Args:
         scenario: The scenario.
-        name: Controller name.
+        name: Controller: ``NAME``, ``NAME@PRESET``, ``package.module:NAME[@PRESET]``.
         plant: The scenario's plant.
-        preset: Overrides the scenario's preset for this controller.
+        preset: Overrides the scenario's preset for this controller (a ``@PRESET`` in
+            ``name`` overrides both).
 
     Raises:
-        ControllerError: unknown controller, preset or parameter.
+        ControllerError: unknown controller, module, preset or parameter.
     """
-    choice = scenario.controllers.choice(name)
-    entry = registered(name)
+    spec = resolve_controller(name)
+    entry = registered(spec.registry_name)
+    choice = scenario.controllers.choice(entry.name)
+    if spec.preset is not None:
+        preset = spec.preset
+    if entry.context_arguments and not entry.cls.__module__.startswith("uvms_control."):
+        raise ControllerError(
+            f"{entry.name}: asks for {list(entry.context_arguments)}; context arguments are "
+            "for the built-in oracle only (a controller sees time, angles, rates, reference)"
+        )
     context: dict[str, Any] = {}
     if "model" in entry.context_arguments:
         context["model"] = PaperUnitsPlant(plant, scenario)
@@ -73,7 +84,7 @@ def make_controller_for(
         deadbands = [p.deadband if p.model == "valve" else 0.0 for p in plant.actuators.params]
         context["actuator_deadband"] = np.array(deadbands)[columns]
     return make_controller(
-        name,
+        entry.name,
         scenario.n,
         scenario.simulation.control_period,
         preset if preset is not None else choice.preset,

@@ -256,7 +256,9 @@ def simulate(
 
     Args:
         scenario: The experiment (duration, steps, seed, ... all from here).
-        controller: Controller name (``uvms_control.controller_names()``).
+        controller: Controller name (``uvms_control.controller_names()``), ``NAME@PRESET``
+            or a user's ``package.module:NAME[@PRESET]``
+            (:mod:`uvms_dyn.experiment.controller_spec`).
         preset: Overrides the scenario's preset for this controller.
         observer: Called at every controller sample with (t [s], q [rad] shape (nv,),
             q_des [rad] shape (nv,)) (live views).
@@ -366,11 +368,11 @@ def _finish(
         status="completed"
         if failure is None
         else f"{'interrupted' if interrupted else 'diverged'}: {failure}",
-        controller=controller,
+        controller=getattr(ctrl, "name", controller),  # the registry name (NAME of -c)
         scenario=scenario.to_mapping(),
         provenance={
             **provenance(scenario.simulation.seed, command),
-            "controller": controller,
+            "controller": controller,  # as requested: [package.module:]NAME[@PRESET]
             "preset": preset_name(ctrl),
             "arm": str(scenario.arm.urdf),
         },

@@ -10,16 +10,63 @@ joint limits when the scenario is read.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from uvms_dyn.experiment.schema import Context, Section, number, numbers
 from uvms_dyn.experiment.tomlio import Table
 
+AMPLITUDE_FRACTION = 0.5
+"""Default sine amplitude of a joint with limits: at most this fraction of half its range."""
+UNBOUNDED_AMPLITUDE = 30.0
+"""Default sine amplitude of a joint without limits (a continuous joint): at most this [deg]."""
+SPEED_FRACTION = 0.5
+"""Default sine amplitude: at most the one whose peak rate is this fraction of the joint
+actuator's no-load speed (A·2π/period ≤ SPEED_FRACTION·K_v)."""
+
 
 def _joint_count(context: Context) -> int:
     return len(context["arm"].controlled)
+
+
+def _controlled_limits(context: Context) -> list[tuple[float, float]]:
+    arm = context["arm"]
+    return [arm.model.joints[arm.model.joint_index(j)].paper_limits for j in arm.controlled]
+
+
+def _middle(context: Context, values: Mapping[str, Any]) -> list[float]:
+    """The middle of each controlled joint's range [deg]; its angle at q = 0 without limits."""
+    arm = context["arm"].model
+    return [
+        0.5 * (low + high)
+        if math.isfinite(low) and math.isfinite(high)
+        else float(arm.joints[arm.joint_index(joint)].angle_map.offset)
+        for joint, (low, high) in zip(context["arm"].controlled, _controlled_limits(context),
+                                      strict=True)
+    ]  # fmt: skip
+
+
+def _amplitude(context: Context, values: Mapping[str, Any]) -> list[float]:
+    """Per controlled joint the smaller of a range and a speed bound [deg].
+
+    The range bound is AMPLITUDE_FRACTION of the joint's half range (UNBOUNDED_AMPLITUDE
+    without limits); the speed bound the amplitude whose peak rate is SPEED_FRACTION of its
+    actuator's no-load speed at the sine's period.
+    """
+    arm = context["arm"].model
+    amplitudes = []
+    for joint, (low, high) in zip(
+        context["arm"].controlled, _controlled_limits(context), strict=True
+    ):
+        bounded = math.isfinite(low) and math.isfinite(high)
+        by_range = AMPLITUDE_FRACTION * 0.5 * (high - low) if bounded else UNBOUNDED_AMPLITUDE
+        speed = arm.joints[arm.joint_index(joint)].actuator.no_load_speed
+        by_speed = SPEED_FRACTION * math.degrees(speed) * values["period"] / (2.0 * math.pi)
+        amplitudes.append(min(by_range, by_speed))
+    return amplitudes
 
 
 def _check_limits(table: Table, context: Context, name: str, angles: np.ndarray) -> None:
@@ -62,15 +109,26 @@ class SineReference(Section):
     """The sinusoid of eq. 32, η_d = offset + amplitude·sin(2π t/period).
 
     Attributes:
-        amplitude: [deg], shape (n,).
-        offset: [deg], shape (n,).
         period: [s].
+        amplitude: [deg], shape (n,); default :data:`AMPLITUDE_FRACTION` of each joint's half
+            range (:data:`UNBOUNDED_AMPLITUDE` for a joint without limits), at most the one
+            whose peak rate is :data:`SPEED_FRACTION` of the actuator's no-load speed.
+        offset: [deg], shape (n,); default the middle of each joint's range, its angle at
+            q = 0 for a joint without limits.
         initial: Initial paper angles η(0) [deg], shape (n,) (default: η_d(0) = offset).
     """
 
-    amplitude: np.ndarray = numbers(doc="amplitude of eq. 32", unit="deg", size=_joint_count)
-    offset: np.ndarray = numbers(doc="offset of eq. 32", unit="deg", size=_joint_count)
     period: float = number(doc="period of eq. 32", unit="s", minimum=0.0)
+    amplitude: np.ndarray = numbers(
+        _amplitude, unit="deg", size=_joint_count,
+        doc="amplitude of eq. 32; default: half of each joint's half range (30 deg without "
+        "limits), at most the one whose peak rate is half the actuator's no-load speed",
+    )
+    offset: np.ndarray = numbers(
+        _middle, unit="deg", size=_joint_count,
+        doc="offset of eq. 32; default: the middle of each joint's range (its angle at q = 0 "
+        "without limits)",
+    )
     initial: np.ndarray = numbers(
         lambda context, values: values["offset"],
         doc="the arm starts here at rest; default: the offset, η_d(0)",

@@ -51,7 +51,8 @@ DEFAULT_INTEGRATOR = "rosenbrock"
 """Default plant integration method: the ROS34PW2 Rosenbrock-W step, stable at any step for
 the valve's damping (RK4 needs Δt ≤ 1.4 ms on the shipped arm)."""
 DEFAULT_CONTROLLED = ("neck", "shoulder", "elbow", "wrist")
-"""Default ``arm.controlled``: the four joints of the paper's experiments."""
+"""Default ``arm.controlled`` of an arm that has these joints (the shipped arm, calibrated
+or not): the four joints of the paper's experiments. Any other arm: every joint."""
 
 
 # --------------------------------------------------------------------------- [arm]
@@ -74,6 +75,11 @@ def _load_arm(table: Table, context: Context, values: Mapping[str, Any]) -> ArmM
         raise table.error(table.key("urdf"), table.data.get("urdf", ""), str(exc)) from None
 
 
+def _default_controlled(context: Context, values: Mapping[str, Any]) -> tuple[str, ...]:
+    joints = values["model"].joint_names
+    return DEFAULT_CONTROLLED if set(DEFAULT_CONTROLLED) <= set(joints) else joints
+
+
 @dataclass(frozen=True, eq=False, kw_only=True)
 class ArmSection(Section):
     """``[arm]``: the arm and the joints the controller drives.
@@ -82,7 +88,9 @@ class ArmSection(Section):
         urdf: The URDF file, resolved (the shipped arm for ``""``; a relative path from the
             scenario file's folder) and written so.
         model: The arm loaded from it (not a key).
-        controlled: Joints the controller drives, in the paper's order, length n.
+        controlled: Joints the controller drives, in the paper's order, length n; default
+            :data:`DEFAULT_CONTROLLED` on an arm that has those joints, else every joint of
+            the arm in its joint order.
     """
 
     urdf: Path = custom(
@@ -90,7 +98,9 @@ class ArmSection(Section):
     )
     model: ArmModel = derived(_load_arm, doc="the arm loaded from urdf")
     controlled: tuple[str, ...] = names(
-        DEFAULT_CONTROLLED, what="joint", nonempty=True, doc="joints the controller drives"
+        _default_controlled, what="joint", nonempty=True,
+        doc="joints the controller drives; default: the paper's four on the shipped arm, "
+        "every joint on another",
     )
 
     @property

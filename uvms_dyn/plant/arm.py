@@ -18,6 +18,10 @@ Conventions, stated once for the whole project:
   converted to degrees first; sign is ±1. Rates map as η̇ = sign·q̇ (in deg/s).
   :class:`AngleMap` is the one place of this conversion.
 * Joint order: Pinocchio's velocity order (``model.names[1:]``).
+* Joints: every joint is 1-DOF, revolute or prismatic, so nq = nv. A URDF's continuous
+  joint is a revolute joint without limits (lower = −inf, upper = +inf: the plant
+  integrates its angle, unwrapped); a prismatic joint's "angle" is its position in the
+  same map (η = sign·degrees(q) + offset, so 1 m reads as 57.3 units).
 """
 
 from __future__ import annotations
@@ -105,12 +109,14 @@ class JointInfo:
     Attributes:
         name: URDF joint name.
         index: Index in q and q̇ (Pinocchio's idx_v).
-        lower: Lower position limit [rad] (or [m] for a prismatic joint).
-        upper: Upper position limit [rad].
-        effort: URDF effort limit [N m].
-        velocity: URDF velocity limit [rad/s].
+        lower: Lower position limit [rad] (or [m] for a prismatic joint); −inf without one.
+        upper: Upper position limit [rad] (or [m]); +inf without one.
+        effort: URDF effort limit [N m] (or [N]); 0 when the URDF gives none.
+        velocity: URDF velocity limit [rad/s] (or [m/s]); 0 when the URDF gives none.
         angle_map: Paper-angle map.
         actuator: Actuator parameters.
+        kind: ``"revolute"`` or ``"prismatic"``.
+        continuous: Whether the URDF declares it ``continuous`` (then it has no limits).
     """
 
     name: str
@@ -121,10 +127,17 @@ class JointInfo:
     velocity: float
     angle_map: AngleMap
     actuator: ActuatorParams
+    kind: str = "revolute"
+    continuous: bool = False
+
+    @property
+    def bounded(self) -> bool:
+        """Whether both position limits are finite."""
+        return bool(np.isfinite(self.lower) and np.isfinite(self.upper))
 
     @property
     def paper_limits(self) -> tuple[float, float]:
-        """(lowest, highest) reachable paper angle [deg]."""
+        """(lowest, highest) reachable paper angle [deg]; (−inf, inf) for an unbounded joint."""
         ends = sorted(float(self.angle_map.to_paper(x)) for x in (self.lower, self.upper))
         return ends[0], ends[1]
 

@@ -1,8 +1,10 @@
 """The URDF reader: a URDF with underwater extension elements → a validated :class:`ArmModel`.
 
-:func:`load_arm` reads the file with lxml (for line numbers), builds the
-Pinocchio model and geometry, and reads the extension elements (top-level
-children of ``<robot>``; Pinocchio and yourdfpy ignore them):
+:func:`load_arm` reads the file with lxml (for line numbers), checks and normalises its
+standard part and builds the Pinocchio model and geometry from it
+(:mod:`uvms_dyn.plant.urdf_model`: continuous joints become unbounded revolute joints,
+massless frames are merged, doubtful inertias and limits are warnings), then reads the
+extension elements (top-level children of ``<robot>``; Pinocchio and yourdfpy ignore them):
 
 * ``<hydro_environment>``: the water the arm declares (:class:`~uvms_dyn.plant.water.Water`);
 * ``<hydrodynamics link=…>``: a link's :class:`~uvms_dyn.plant.hydro.LinkHydro`; an
@@ -11,29 +13,41 @@ children of ``<robot>``; Pinocchio and yourdfpy ignore them):
 * ``<joint_extension joint=…>``: a joint's :class:`~uvms_dyn.plant.arm.AngleMap` and
   :class:`~uvms_dyn.plant.actuator.ActuatorParams`.
 
-``urdf/uvms_arm.urdf`` documents every field. Everything read is validated;
-every error is a :class:`~uvms_dyn.errors.ModelError` naming the file, line,
-element and value. The angle map and the actuator parameters check themselves
-(their constructors); this reader adds the file, line and element to their message.
+``urdf/uvms_arm.urdf`` documents every field. Everything read is validated: an unknown
+attribute or child of an extension element, or a value outside its choices, is an error
+too (:data:`EXTENSION_SCHEMA`). Every error is a :class:`~uvms_dyn.errors.ModelError`
+naming the file, line, element and value; every doubtful but accepted value a
+:class:`~uvms_dyn.errors.UvmsWarning` (``strict=True`` makes them errors). The angle map
+and the actuator parameters check themselves (their constructors); this reader adds the
+file, line and element to their message.
 """
 
 from __future__ import annotations
 
 import logging
+import warnings
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
-from lxml import etree
 
 from uvms_dyn import assets
-from uvms_dyn.errors import InputError, ModelError
+from uvms_dyn.errors import InputError, ModelError, UvmsWarning, did_you_mean
 from uvms_dyn.plant.actuator import ActuatorParams
 from uvms_dyn.plant.arm import AngleMap, ArmModel, JointInfo
 from uvms_dyn.plant.envelope import derive_link_hydro
 from uvms_dyn.plant.hydro import CD_AXIAL, CD_NORMAL, DRAG_STRIPS, LinkHydro, strip_added_mass
+from uvms_dyn.plant.urdf_model import (
+    UrdfReader,
+    build_models,
+    check_moving_bodies,
+    check_standard,
+    link_masses,
+    normalise,
+    parse_xml,
+)
 from uvms_dyn.plant.water import ConstantCurrent, Water
 
 logger = logging.getLogger(__name__)
@@ -59,6 +73,46 @@ _ACTUATOR_ATTRIBUTES = (
     ("friction", "velocity_scale", "velocity_scale", False),
 )
 
+#: Extension elements: tag → (attribute → how many numbers it holds, or its valid names (()
+#: for a name checked where it is read); the valid children).
+EXTENSION_SCHEMA: dict[str, tuple[dict[str, int | tuple[str, ...]], tuple[str, ...]]] = {
+    "hydro_environment": ({}, ("fluid", "gravity", "current")),
+    "fluid": ({"density": 1, "kinematic_viscosity": 1}, ()),
+    "gravity": ({"value": 1}, ()),
+    "current": ({"frame": ("world",), "xyz": 3}, ()),
+    "hydrodynamics": (
+        {"link": ()},
+        (
+            "origin", "shape", "volume", "center_of_buoyancy", "added_mass", "drag",
+            "linear_damping", "scaling",
+        ),
+    ),
+    "origin": ({"xyz": 3, "rpy": 3}, ()),
+    "shape": (
+        {"type": ("cylinder",), "radius": 1, "length": 1, "axis": tuple(_AXES)}, ()
+    ),
+    "volume": ({"value": 1}, ()),
+    "center_of_buoyancy": ({"frame": ("link", "hydro"), "xyz": 3}, ()),
+    "added_mass": (
+        {
+            "frame": ("hydro",), "model": ("strip", "matrix"), "ca": 1,
+            "axial": ("spheroid", "fraction"), "fraction": 1,
+        },
+        (),
+    ),
+    "drag": ({"model": ("strip",), "strips": 1, "cd_normal": 1, "cd_axial": 1}, ()),
+    "linear_damping": ({"frame": ("hydro",)}, ()),
+    "scaling": ({"added_mass": 1, "damping": 1, "volume": 1}, ()),
+    "joint_extension": ({"joint": ()}, ("angle_map", "actuator")),
+    "angle_map": ({"sign": 1, "offset": 1}, ()),
+    "actuator": ({"model": ()}, ("voltage", "dead_time", "spool", "valve", "friction")),
+    "voltage": ({"max": 1, "deadband": 1}, ()),
+    "dead_time": ({"value": 1}, ()),
+    "spool": ({"time_constant": 1}, ()),
+    "valve": ({"no_load_speed": 1, "pressure_gain": 1, "torque_max": 1}, ()),
+    "friction": ({"viscous": 1, "coulomb": 1, "velocity_scale": 1}, ()),
+}  # fmt: skip
+
 
 def _frozen(array: Any) -> np.ndarray:
     out = np.array(array, dtype=float)
@@ -66,134 +120,46 @@ def _frozen(array: Any) -> np.ndarray:
     return out
 
 
-class _Reader:
-    """Reads attributes and texts of one URDF file with file:line error messages."""
+def _check_extension(reader: UrdfReader, element: Any) -> None:
+    """An extension element against :data:`EXTENSION_SCHEMA`, its children recursively.
 
-    def __init__(self, path: Path):
-        self.path = path
-
-    def where(self, element: Any) -> str:
-        tag = element.tag
-        key = next(
-            (f' {k}="{element.get(k)}"' for k in ("link", "joint", "name") if element.get(k)), ""
-        )
-        return f"{self.path}:{element.sourceline}: <{tag}{key}>"
-
-    def fail(self, element: Any, message: str) -> ModelError:
-        return ModelError(f"{self.where(element)}: {message}")
-
-    def child(self, element: Any, tag: str, required: bool = True) -> Any:
-        found = element.find(tag)
-        if found is None and required:
-            raise self.fail(element, f"missing child element <{tag}>")
-        return found
-
-    def number(
-        self,
-        element: Any,
-        attribute: str,
-        default: float | None = None,
-        minimum: float | None = None,
-        strict: bool = False,
-    ) -> float:
-        raw = element.get(attribute)
-        if raw is None:
-            if default is None:
-                raise self.fail(element, f"missing attribute {attribute!r}")
-            return default
-        try:
-            value = float(raw)
-        except ValueError:
-            raise self.fail(element, f"attribute {attribute}={raw!r} is not a number") from None
-        if not np.isfinite(value):
-            raise self.fail(element, f"attribute {attribute}={raw!r} is not finite")
-        if minimum is not None and (value < minimum or (strict and value == minimum)):
-            relation = ">" if strict else ">="
-            raise self.fail(
-                element, f"attribute {attribute}={raw!r} must be {relation} {minimum:g}"
-            )
-        return value
-
-    def numbers(self, element: Any, text: str | None, count: int, what: str) -> np.ndarray:
-        fields = (text or "").split()
-        if len(fields) != count:
-            raise self.fail(
-                element, f"{what}: expected {count} numbers, got {len(fields)}: {text!r}"
-            )
-        try:
-            values = np.array([float(x) for x in fields])
-        except ValueError:
-            raise self.fail(element, f"{what}: non-numeric entry in {text!r}") from None
-        if not np.all(np.isfinite(values)):
-            raise self.fail(element, f"{what}: non-finite entry in {text!r}")
-        return values
-
-    def placement(self, element: Any) -> np.ndarray:
-        """4×4 transform from an optional <origin xyz rpy> child (identity if absent)."""
-        origin = element.find("origin")
-        matrix = np.eye(4)
-        if origin is None:
-            return matrix
-        xyz = self.numbers(origin, origin.get("xyz", "0 0 0"), 3, "origin xyz")
-        rpy = self.numbers(origin, origin.get("rpy", "0 0 0"), 3, "origin rpy")
-        matrix[:3, :3] = pin.rpy.rpyToMatrix(*rpy)
-        matrix[:3, 3] = xyz
-        return matrix
-
-
-def _parse_xml(path: Path) -> Any:
-    if not path.is_file():
-        raise ModelError(f"URDF file not found: {path}")
-    try:
-        root = etree.parse(str(path)).getroot()
-    except etree.XMLSyntaxError as exc:
-        line = exc.lineno if exc.lineno is not None else "?"
-        raise ModelError(f"{path}:{line}: malformed XML: {exc.msg}") from None
-    if root.tag != "robot":
-        raise ModelError(
-            f"{path}:{root.sourceline}: root element is <{root.tag}>, expected <robot>"
-        )
-    return root
-
-
-def _check_inertias(reader: _Reader, root: Any) -> dict[str, float]:
-    """Validate every <inertial>; return link name -> mass [kg]."""
-    masses: dict[str, float] = {}
-    for link in root.findall("link"):
-        inertial = link.find("inertial")
-        if inertial is None:
-            masses[link.get("name")] = 0.0
-            continue
-        mass_element = reader.child(inertial, "mass")
-        mass = reader.number(mass_element, "value", minimum=0.0)
-        masses[link.get("name")] = mass
-        inertia = reader.child(inertial, "inertia")
-        names = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
-        ixx, ixy, ixz, iyy, iyz, izz = (reader.number(inertia, k, default=0.0) for k in names)
-        matrix = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-        if mass == 0.0 and not matrix.any():
-            continue
-        moments = np.linalg.eigvalsh(matrix)
-        scale = max(abs(moments).max(), 1e-300)
-        where = f'link "{link.get("name")}"'
-        if moments[0] <= 0.0:
+    Raises:
+        ModelError: an unknown attribute or child, a child given twice, a value outside
+            its choices, an attribute that should be a number and is not.
+    """
+    attributes, children = EXTENSION_SCHEMA[element.tag]
+    for attribute, raw in element.attrib.items():
+        if attribute not in attributes:
+            hint = did_you_mean(attribute, attributes)
             raise reader.fail(
-                inertia,
-                f"{where}: inertia matrix is not positive definite (principal moments "
-                f"{np.array2string(moments, precision=6)} kg m^2)",
+                element, f"unknown attribute {attribute!r}{hint}; valid: {sorted(attributes)}"
             )
-        if moments[0] + moments[1] < moments[2] - 1e-9 * scale:
+        choices = attributes[attribute]
+        if choices == 1:
+            reader.number(element, attribute)
+        elif isinstance(choices, int):
+            reader.numbers(element, raw, choices, f"attribute {attribute}")
+        elif choices and raw not in choices:
+            raise reader.fail(element, f"{attribute}={raw!r}; expected one of {list(choices)}")
+    seen: dict[str, Any] = {}
+    for child in element:
+        if not isinstance(child.tag, str):  # comments and processing instructions
+            continue
+        if child.tag not in children:
+            hint = did_you_mean(child.tag, children)
             raise reader.fail(
-                inertia,
-                f"{where}: principal moments {np.array2string(moments, precision=6)} kg m^2 "
-                "violate the triangle inequality I1 + I2 >= I3 (no physical body has them)",
+                child, f"unknown element <{child.tag}>{hint} in <{element.tag}>; "
+                f"valid: {list(children)}",
             )
-        if mass == 0.0:
-            raise reader.fail(mass_element, f"{where}: zero mass with a non-zero inertia")
-    return masses
+        if child.tag in seen:
+            raise reader.fail(
+                child, f"second <{child.tag}> (first at line {seen[child.tag].sourceline})"
+            )
+        seen[child.tag] = child
+        _check_extension(reader, child)
 
 
-def _parse_water(reader: _Reader, root: Any) -> Water:
+def _parse_water(reader: UrdfReader, root: Any) -> Water:
     """The declared water; defaults of :class:`Water` for what the URDF leaves out."""
     elements = root.findall("hydro_environment")
     defaults = Water()
@@ -230,7 +196,7 @@ def _link_to_joint(model: pin.Model, link: str) -> tuple[int, np.ndarray]:
 
 
 def _parse_link_hydro(
-    reader: _Reader,
+    reader: UrdfReader,
     element: Any,
     model: pin.Model,
     water: Water,
@@ -317,7 +283,7 @@ def _parse_link_hydro(
 
 
 def _parse_added_mass(
-    reader: _Reader,
+    reader: UrdfReader,
     element: Any,
     water: Water,
     radius: float,
@@ -375,7 +341,7 @@ def _default_actuator(effort: float, velocity: float) -> ActuatorParams:
 
 
 def _parse_joint_extension(
-    reader: _Reader, element: Any | None, name: str, effort: float, velocity: float
+    reader: UrdfReader, element: Any | None, name: str, effort: float, velocity: float
 ) -> tuple[AngleMap, ActuatorParams]:
     if element is None:
         logger.info("joint %r: no <joint_extension>; identity angle map, default actuator", name)
@@ -410,7 +376,7 @@ def _parse_joint_extension(
 
 
 def _keyed_elements(
-    reader: _Reader, root: Any, tag: str, key: str, valid: list[str]
+    reader: UrdfReader, root: Any, tag: str, key: str, valid: list[str]
 ) -> dict[str, Any]:
     found: dict[str, Any] = {}
     for element in root.findall(tag):
@@ -431,43 +397,78 @@ def _keyed_elements(
 
 
 def load_arm(
-    path: str | Path | None = None, package_dirs: Iterable[str | Path] | None = None
+    path: str | Path | None = None,
+    package_dirs: Iterable[str | Path] | None = None,
+    strict: bool = False,
 ) -> ArmModel:
     """Load and validate an underwater arm.
+
+    Continuous joints are loaded as revolute joints without limits (±inf): the plant
+    integrates joint angles, one per joint (nq = nv), which is exact for a continuous
+    joint and keeps every joint-space array, record and controller the same size as the
+    velocity. Floating joints are mounted fixed (a warning); see
+    :mod:`uvms_dyn.plant.urdf_model` for everything else the loader normalises.
 
     Args:
         path: URDF file; default the shipped UVIC-I arm ``urdf/uvms_arm.urdf``.
         package_dirs: Folders against which ``package://`` mesh URIs resolve;
             default the URDF's folder and example-robot-data's ``share`` folder
             when installed.
+        strict: Turn every :class:`~uvms_dyn.errors.UvmsWarning` of the loader (a doubtful
+            inertia or limit, a floating or mimic joint, ...) into a ModelError.
 
     Returns:
         The validated, immutable arm model.
 
     Raises:
-        ModelError: missing file, malformed XML, invalid inertia, unsupported
-            joint, or an invalid extension element; the message names the
-            file, line, element and offending value.
+        ModelError: missing file, malformed XML, a value urdfdom cannot read (with its
+            reason), a moving body without mass, an unsupported joint, or an invalid
+            extension element; the message names the file, line, element and offending
+            value.
     """
-    urdf = Path(path) if path is not None else assets.SHIPPED_ARM
-    reader = _Reader(urdf)
-    root = _parse_xml(urdf)
-    masses = _check_inertias(reader, root)
-    if package_dirs is None:
-        dirs = [str(urdf.parent)]
+    if not strict:
+        return _load(path, package_dirs)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UvmsWarning)
         try:
-            dirs.append(str(assets.example_robot_data_share()))
-        except ModelError:
-            pass
-    else:
-        dirs = [str(p) for p in package_dirs]
+            return _load(path, package_dirs)
+        except UvmsWarning as warning:
+            raise ModelError(f"{warning} (strict)") from None
+
+
+def _package_dirs(urdf: Path, package_dirs: Iterable[str | Path] | None) -> list[str]:
+    if package_dirs is not None:
+        return [str(p) for p in package_dirs]
+    dirs = [str(urdf.parent)]
     try:
-        model, collision_model, visual_model = pin.buildModelsFromUrdf(str(urdf), package_dirs=dirs)
-    except (RuntimeError, ValueError) as exc:
-        raise ModelError(f"{urdf}: Pinocchio could not build the model: {exc}") from None
-    if model.nq != model.nv or any(j.nq != 1 for j in model.joints[1:]):
-        bad = [model.names[i] for i, j in enumerate(model.joints) if i and j.nq != 1]
-        raise ModelError(f"{urdf}: only 1-DOF revolute/prismatic joints are supported; got {bad}")
+        dirs.append(str(assets.example_robot_data_share()))
+    except ModelError:
+        pass
+    return dirs
+
+
+def _joint_kind(model: pin.Model, joint_id: int) -> str:
+    """``"prismatic"`` or ``"revolute"``: what Pinocchio built for the joint."""
+    joint = model.joints[joint_id]
+    if joint.nq != 1 or joint.nv != 1:
+        raise ModelError(f"joint {model.names[joint_id]!r} ({joint.shortname()}) is not 1-DOF")
+    name = joint.shortname()
+    prismatic = "Prismatic" in name or name in ("JointModelPX", "JointModelPY", "JointModelPZ")
+    return "prismatic" if prismatic else "revolute"
+
+
+def _load(path: str | Path | None, package_dirs: Iterable[str | Path] | None) -> ArmModel:
+    urdf = Path(path) if path is not None else assets.SHIPPED_ARM
+    reader = UrdfReader(urdf)
+    root = parse_xml(urdf)
+    for tag in ("hydro_environment", "hydrodynamics", "joint_extension"):
+        for element in root.findall(tag):
+            _check_extension(reader, element)
+    check_standard(reader, root)
+    masses = link_masses(reader, root)
+    dirs = _package_dirs(urdf, package_dirs)
+    normalised = normalise(reader, root, dirs)
+    model, collision_model, visual_model = build_models(reader, normalised, dirs)
 
     water = _parse_water(reader, root)
     joint_names = list(model.names[1:])
@@ -478,18 +479,20 @@ def load_arm(
     joints = []
     for joint_id in range(1, model.njoints):
         name = model.names[joint_id]
+        kind = _joint_kind(model, joint_id)
         index = model.joints[joint_id].idx_v
-        lower, upper = (
-            float(model.lowerPositionLimit[index]),
-            float(model.upperPositionLimit[index]),
-        )
-        if not lower < upper:
-            raise ModelError(f"{urdf}: joint {name!r} has limits lower={lower} >= upper={upper}")
+        lower = float(model.lowerPositionLimit[index])
+        upper = float(model.upperPositionLimit[index])
         effort, velocity = float(model.effortLimit[index]), float(model.velocityLimit[index])
         angle_map, actuator = _parse_joint_extension(
             reader, joint_elements.get(name), name, effort, velocity
         )
-        joints.append(JointInfo(name, index, lower, upper, effort, velocity, angle_map, actuator))
+        joints.append(
+            JointInfo(
+                name, index, lower, upper, effort, velocity, angle_map, actuator, kind,
+                continuous=name in normalised.continuous,
+            )
+        )  # fmt: skip
     joints.sort(key=lambda joint: joint.index)
 
     links = tuple(
@@ -504,8 +507,9 @@ def load_arm(
             urdf,
             len(links),
         )
+    check_moving_bodies(reader, model, {link.joint_id for link in links})
     return ArmModel(
-        name=root.get("name", urdf.stem),
+        name=root.get("name"),
         path=urdf,
         model=model,
         visual_model=visual_model,

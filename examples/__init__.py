@@ -1,0 +1,1 @@
+"""Examples of what users bring to uvms-dyn: their own controllers, run from the CLI."""

@@ -1,0 +1,555 @@
+"""The standard part of a URDF: checked, normalised, then built into Pinocchio's models.
+
+:func:`read_urdf` does three things before Pinocchio (through urdfdom) sees the file:
+
+1. **Check** every number and name urdfdom would read (origins, inertials, geometry,
+   axes, limits, ...), so that a bad value is a :class:`~uvms_dyn.errors.ModelError`
+   naming the file, line, element and value. (urdfdom itself prints ``Error:`` lines on
+   the process's stderr and drops the element: an unparsable ``<box size="abc">``
+   would silently lose a collision body.)
+2. **Normalise** what a careful user would accept, each with a
+   :class:`~uvms_dyn.errors.UvmsWarning` where it changes the meaning:
+
+   * ``continuous`` joints become revolute joints without limits (±inf). The plant
+     integrates joint angles (nq = nv everywhere: one angle per joint, no
+     cos/sin pair), so an unbounded revolute joint is exactly a continuous one; the
+     angle maps, the divergence margins and the viewers treat ±inf limits as "none".
+     No warning: nothing is lost.
+   * ``lower == upper`` limits (URDF writers' "no limit") become ±inf, with a warning.
+   * ``revolute``/``prismatic`` joints without ``<limit>`` get ±inf limits and no
+     effort or velocity limit, with a warning.
+   * ``floating`` joints are mounted fixed (the arm's base is the world frame; a
+     vehicle's own motion is not modelled), with a warning; ``planar`` joints are an error.
+   * a ``<robot>`` without a name gets the file's stem, with a warning.
+   * ``mimic`` joints move independently (each one is actuated), with a warning.
+   * mesh file names are resolved (``package://`` in the package folders, relative ones
+     from the URDF's folder); a mesh file that does not exist is left out, with a warning.
+3. **Build** the models with Pinocchio from the normalised text, with the process's
+   stderr captured: anything urdfdom reports as an error becomes the reason of one
+   one-line ModelError.
+
+Inertias (:func:`link_masses`): an inertia no rigid body can have (a principal moment
+below zero, moments breaking the triangle inequality I1 + I2 ≥ I3, or a non-zero
+inertia without mass, which is then ignored) is a warning naming the link and the
+moments; links without mass (frames) are fine, on fixed joints (Pinocchio merges them
+into their parent body) and between the axes of a multi-axis joint. A joint that moves
+nothing (no mass, inertia or hydrodynamic envelope in all it carries) is an error naming
+the joint and its links (:func:`check_moving_bodies`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import re
+import sys
+import tempfile
+import warnings
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from lxml import etree
+
+from uvms_dyn.errors import ModelError, UvmsWarning
+
+#: A decimal number as urdfdom reads one (no nan, inf, hex or digit separators).
+_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
+
+#: Joint types of the URDF format.
+JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
+
+#: Placeholder limits written for an unbounded joint (Pinocchio's limits are set to ±inf after).
+_UNBOUNDED = ("-1", "1")
+
+#: Standard elements: attribute → (count of numbers, smallest value or None, required).
+_ATTRIBUTES: dict[str, dict[str, tuple[int, float | None, bool]]] = {
+    "origin": {"xyz": (3, None, False), "rpy": (3, None, False)},
+    "mass": {"value": (1, 0.0, True)},
+    "inertia": {k: (1, None, True) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")},
+    "box": {"size": (3, 0.0, True)},
+    "cylinder": {"radius": (1, 0.0, True), "length": (1, 0.0, True)},
+    "sphere": {"radius": (1, 0.0, True)},
+    "capsule": {"radius": (1, 0.0, True), "length": (1, 0.0, True)},
+    "mesh": {"scale": (3, None, False)},
+    "color": {"rgba": (4, 0.0, True)},
+    "axis": {"xyz": (3, None, False)},
+    "limit": {
+        "lower": (1, None, False),
+        "upper": (1, None, False),
+        "effort": (1, 0.0, False),
+        "velocity": (1, 0.0, False),
+    },
+    "dynamics": {"damping": (1, None, False), "friction": (1, None, False)},
+    "safety_controller": {
+        "soft_lower_limit": (1, None, False),
+        "soft_upper_limit": (1, None, False),
+        "k_position": (1, None, False),
+        "k_velocity": (1, None, False),
+    },
+    "calibration": {"rising": (1, None, False), "falling": (1, None, False)},
+    "mimic": {"multiplier": (1, None, False), "offset": (1, None, False)},
+}
+#: Where each standard element is read (parent tag → children checked with _ATTRIBUTES).
+_CHILDREN = {
+    "link": ("inertial", "visual", "collision"),
+    "inertial": ("origin", "mass", "inertia"),
+    "visual": ("origin", "geometry", "material"),
+    "collision": ("origin", "geometry"),
+    "geometry": ("box", "cylinder", "sphere", "capsule", "mesh"),
+    "material": ("color",),
+    "joint": ("origin", "axis", "limit", "dynamics", "safety_controller", "calibration", "mimic"),
+}
+
+
+class UrdfReader:
+    """Reads attributes and texts of one URDF file, with file:line error messages.
+
+    Args:
+        path: The URDF file (named in every message).
+    """
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    def where(self, element: Any) -> str:
+        """``FILE:LINE: <tag key="...">`` of an element."""
+        tag = element.tag
+        key = next(
+            (f' {k}="{element.get(k)}"' for k in ("link", "joint", "name") if element.get(k)), ""
+        )
+        return f"{self.path}:{element.sourceline}: <{tag}{key}>"
+
+    def fail(self, element: Any, message: str) -> ModelError:
+        """The ModelError of ``message`` at ``element``."""
+        return ModelError(f"{self.where(element)}: {message}")
+
+    def warn(self, element: Any, message: str) -> None:
+        """A :class:`~uvms_dyn.errors.UvmsWarning` of ``message`` at ``element``."""
+        warnings.warn(f"{self.where(element)}: {message}", UvmsWarning, stacklevel=2)
+
+    def child(self, element: Any, tag: str, required: bool = True) -> Any:
+        """The first child ``tag`` of ``element`` (None when absent and not ``required``)."""
+        found = element.find(tag)
+        if found is None and required:
+            raise self.fail(element, f"missing child element <{tag}>")
+        return found
+
+    def number(
+        self,
+        element: Any,
+        attribute: str,
+        default: float | None = None,
+        minimum: float | None = None,
+        strict: bool = False,
+    ) -> float:
+        """A finite number attribute (``default`` when absent; required when None)."""
+        raw = element.get(attribute)
+        if raw is None:
+            if default is None:
+                raise self.fail(element, f"missing attribute {attribute!r}")
+            return default
+        if not _NUMBER.fullmatch(raw.strip()):
+            raise self.fail(element, f"attribute {attribute}={raw!r} is not a number")
+        value = float(raw)
+        if not np.isfinite(value):
+            raise self.fail(element, f"attribute {attribute}={raw!r} is not finite")
+        if minimum is not None and (value < minimum or (strict and value == minimum)):
+            relation = ">" if strict else ">="
+            raise self.fail(
+                element, f"attribute {attribute}={raw!r} must be {relation} {minimum:g}"
+            )
+        return value
+
+    def numbers(self, element: Any, text: str | None, count: int, what: str) -> np.ndarray:
+        """Exactly ``count`` finite numbers separated by white space, shape (count,)."""
+        fields = (text or "").split()
+        if len(fields) != count:
+            raise self.fail(
+                element, f"{what}: expected {count} numbers, got {len(fields)}: {text!r}"
+            )
+        if not all(_NUMBER.fullmatch(x) for x in fields):
+            raise self.fail(element, f"{what}: non-numeric entry in {text!r}")
+        values = np.array([float(x) for x in fields])
+        if not np.all(np.isfinite(values)):
+            raise self.fail(element, f"{what}: non-finite entry in {text!r}")
+        return values
+
+    def placement(self, element: Any) -> np.ndarray:
+        """4×4 transform from an optional <origin xyz rpy> child (identity if absent)."""
+        origin = element.find("origin")
+        matrix = np.eye(4)
+        if origin is None:
+            return matrix
+        xyz = self.numbers(origin, origin.get("xyz", "0 0 0"), 3, "origin xyz")
+        rpy = self.numbers(origin, origin.get("rpy", "0 0 0"), 3, "origin rpy")
+        matrix[:3, :3] = pin.rpy.rpyToMatrix(*rpy)
+        matrix[:3, 3] = xyz
+        return matrix
+
+
+def parse_xml(path: Path) -> Any:
+    """The ``<robot>`` element of a URDF file (lxml, with line numbers).
+
+    Raises:
+        ModelError: missing or unreadable file, malformed XML, another root element.
+    """
+    if not path.is_file():
+        raise ModelError(f"URDF file not found: {path}")
+    try:
+        root = etree.parse(str(path), etree.XMLParser(resolve_entities=False)).getroot()
+    except etree.XMLSyntaxError as exc:
+        line = exc.lineno if exc.lineno is not None else "?"
+        raise ModelError(f"{path}:{line}: malformed XML: {exc.msg}") from None
+    except OSError as exc:
+        raise ModelError(f"{path}: cannot read the URDF: {exc}") from None
+    if root.tag != "robot":
+        raise ModelError(
+            f"{path}:{root.sourceline}: root element is <{root.tag}>, expected <robot>"
+        )
+    return root
+
+
+def _check_element(reader: UrdfReader, element: Any) -> None:
+    """The numbers of one standard element (see ``_ATTRIBUTES``)."""
+    for attribute, (count, minimum, required) in _ATTRIBUTES[element.tag].items():
+        raw = element.get(attribute)
+        if raw is None:
+            if required:
+                raise reader.fail(element, f"missing attribute {attribute!r}")
+            continue
+        values = reader.numbers(element, raw, count, f"attribute {attribute}")
+        if minimum is not None and np.any(values < minimum):
+            raise reader.fail(element, f"attribute {attribute}={raw!r} must be >= {minimum:g}")
+
+
+def _check_children(reader: UrdfReader, element: Any) -> None:
+    for tag in _CHILDREN[element.tag]:
+        for child in element.findall(tag):
+            if child.tag in _ATTRIBUTES:
+                _check_element(reader, child)
+            if child.tag in _CHILDREN:
+                _check_children(reader, child)
+    if element.tag == "geometry":
+        shapes = [c for c in element if isinstance(c.tag, str)]
+        if len(shapes) != 1 or shapes[0].tag not in _CHILDREN["geometry"]:
+            found = [c.tag for c in shapes]
+            raise reader.fail(
+                element, f"expected one of <box>, <cylinder>, <sphere>, <mesh>; found {found}"
+            )
+        if shapes[0].tag == "mesh" and not shapes[0].get("filename"):
+            raise reader.fail(shapes[0], "missing attribute 'filename'")
+
+
+def _named(reader: UrdfReader, root: Any, tag: str) -> dict[str, Any]:
+    found: dict[str, Any] = {}
+    for element in root.findall(tag):
+        name = element.get("name")
+        if not name:
+            raise reader.fail(element, "missing attribute 'name'")
+        if name in found:
+            raise reader.fail(
+                element, f"second <{tag}> named {name!r} (first at line {found[name].sourceline})"
+            )
+        found[name] = element
+    return found
+
+
+def check_standard(reader: UrdfReader, root: Any) -> None:
+    """Check every standard element urdfdom reads (module docstring, step 1).
+
+    Raises:
+        ModelError: a missing, non-numeric or out-of-range value, an unknown joint type,
+            a joint naming a link that does not exist, a zero joint axis.
+    """
+    links = _named(reader, root, "link")
+    for link in links.values():
+        _check_children(reader, link)
+    for joint in _named(reader, root, "joint").values():
+        kind = joint.get("type")
+        if kind not in JOINT_TYPES:
+            raise reader.fail(joint, f"type={kind!r}; expected one of {list(JOINT_TYPES)}")
+        _check_children(reader, joint)
+        for end in ("parent", "child"):
+            element = reader.child(joint, end)
+            if element.get("link") not in links:
+                raise reader.fail(
+                    element, f"link={element.get('link')!r} is not a <link> of this robot"
+                )
+        axis = joint.find("axis")
+        if kind in ("revolute", "continuous", "prismatic") and axis is not None:
+            xyz = reader.numbers(axis, axis.get("xyz", "1 0 0"), 3, "attribute xyz")
+            if not np.linalg.norm(xyz) > 1e-12:
+                raise reader.fail(axis, f"joint axis xyz={axis.get('xyz')!r} has no direction")
+        mimic = joint.find("mimic")
+        if mimic is not None and mimic.get("joint") is None:
+            raise reader.fail(mimic, "missing attribute 'joint'")
+
+
+@dataclass(frozen=True)
+class Normalised:
+    """A URDF's text as Pinocchio reads it, and the joints whose limits are ±inf.
+
+    Attributes:
+        xml: The normalised URDF text.
+        unbounded: Names of the joints without position limits (±inf).
+        continuous: Names of those that were ``continuous`` joints in the file.
+    """
+
+    xml: str
+    unbounded: tuple[str, ...]
+    continuous: tuple[str, ...]
+
+
+def _unbounded_limit(joint: Any) -> None:
+    """Give ``joint`` placeholder position limits (set to ±inf once Pinocchio has built it)."""
+    limit = joint.find("limit")
+    if limit is None:
+        limit = etree.SubElement(joint, "limit")
+    limit.set("lower", _UNBOUNDED[0])
+    limit.set("upper", _UNBOUNDED[1])
+    for attribute in ("effort", "velocity"):
+        if limit.get(attribute) is None:
+            limit.set(attribute, "0")
+
+
+def mesh_file(filename: str, folder: Path, package_dirs: list[str]) -> Path | None:
+    """The file a mesh's ``filename`` names, or None when there is none.
+
+    ``package://PKG/PATH`` is searched in every package folder (``DIR/PKG/PATH``),
+    ``file://PATH`` and absolute paths are taken as they are, relative ones from ``folder``.
+    """
+    if filename.startswith("package://"):
+        relative = filename.removeprefix("package://")
+        candidates = [Path(d) / relative for d in package_dirs]
+    elif filename.startswith("file://"):
+        candidates = [Path(filename.removeprefix("file://"))]
+    else:
+        candidates = [folder / filename]
+    return next((c.resolve() for c in candidates if c.is_file()), None)
+
+
+def normalise(reader: UrdfReader, root: Any, package_dirs: list[str]) -> Normalised:
+    """Rewrite what a careful user would accept into what urdfdom reads (module docstring).
+
+    ``root`` is changed in place (line numbers stay those of the file). Mesh file names
+    become absolute paths; a visual or collision whose mesh file does not exist is left
+    out with a warning (a collision mesh left out takes the link's hydrodynamic envelope
+    with it).
+
+    Raises:
+        ModelError: a planar joint, or limits with lower > upper.
+    """
+    if not root.get("name"):
+        reader.warn(root, f"the robot has no name; named {reader.path.stem!r} after the file")
+        root.set("name", reader.path.stem)
+    unbounded, continuous = [], []
+    for joint in root.findall("joint"):
+        name, kind = joint.get("name"), joint.get("type")
+        if kind == "planar":
+            raise reader.fail(
+                joint,
+                "planar joints (3 DOF) are not supported; make it fixed, or two prismatic "
+                "joints and a revolute one",
+            )
+        if kind == "floating":
+            reader.warn(
+                joint,
+                "floating joint mounted fixed: the arm's base is the world frame (the "
+                "vehicle's own motion is not modelled)",
+            )
+            joint.set("type", "fixed")
+            continue
+        if joint.find("mimic") is not None:
+            reader.warn(joint, "mimic joint moves independently (it gets its own actuator)")
+        if kind == "continuous":
+            joint.set("type", "revolute")
+            _unbounded_limit(joint)
+            unbounded.append(name)
+            continuous.append(name)
+        elif kind in ("revolute", "prismatic"):
+            limit = joint.find("limit")
+            if limit is None:
+                reader.warn(joint, "no <limit>: position unbounded, no effort or velocity limit")
+                _unbounded_limit(joint)
+                unbounded.append(name)
+                continue
+            lower = reader.number(limit, "lower", default=0.0)
+            upper = reader.number(limit, "upper", default=0.0)
+            if lower > upper:
+                raise reader.fail(limit, f"limits lower={lower:g} > upper={upper:g}")
+            if lower == upper:
+                reader.warn(limit, f"lower = upper = {lower:g}: read as no position limit")
+                _unbounded_limit(joint)
+                unbounded.append(name)
+    for link in root.findall("link"):
+        for element in [*link.findall("visual"), *link.findall("collision")]:
+            mesh = element.find("geometry/mesh")
+            if mesh is None:
+                continue
+            found = mesh_file(mesh.get("filename"), reader.path.parent, package_dirs)
+            if found is None:
+                reader.warn(
+                    mesh,
+                    f"mesh file {mesh.get('filename')!r} not found (package folders "
+                    f"{package_dirs}); this <{element.tag}> is left out",
+                )
+                link.remove(element)
+            else:
+                mesh.set("filename", str(found))
+    return Normalised(etree.tostring(root, encoding="unicode"), tuple(unbounded), tuple(continuous))
+
+
+@contextlib.contextmanager
+def captured_output(lines: list[str], descriptors: tuple[int, ...] = (2,)) -> Iterator[None]:
+    """Capture what C++ code prints on the process's stderr (file descriptor 2) into ``lines``.
+
+    Args:
+        lines: Filled with the printed lines when the block ends, also when it raises.
+        descriptors: The file descriptors to capture (2: stderr; 1: stdout).
+    """
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(fd) for fd in descriptors]
+    try:
+        with tempfile.TemporaryFile() as sink:
+            for fd in descriptors:
+                os.dup2(sink.fileno(), fd)
+            try:
+                yield
+            finally:
+                for fd, copy in zip(descriptors, saved, strict=True):
+                    os.dup2(copy, fd)
+                sink.seek(0)
+                lines.extend(sink.read().decode("utf-8", "replace").splitlines())
+    finally:
+        for copy in saved:
+            os.close(copy)
+
+
+def _urdfdom_errors(lines: list[str]) -> list[str]:
+    """The error messages urdfdom printed, without the lines naming its own sources."""
+    return [
+        " ".join(line.split(":", 1)[1].split())
+        for line in lines
+        if line.strip().startswith("Error:")
+    ]
+
+
+def _reason(exc: Exception) -> str:
+    """An exception's message in one line, without the C++ source location coal puts first."""
+    text = " ".join(str(exc).split())
+    return text.split(" message: ", 1)[-1]
+
+
+def build_models(
+    reader: UrdfReader, normalised: Normalised, package_dirs: list[str]
+) -> tuple[pin.Model, pin.GeometryModel, pin.GeometryModel]:
+    """Pinocchio's model, collision and visual geometry of the normalised URDF.
+
+    Unbounded joints get limits ±inf.
+
+    Raises:
+        ModelError: urdfdom or Pinocchio reject the file (urdfdom's reason in one line).
+    """
+    lines: list[str] = []
+    try:
+        with captured_output(lines):
+            model = pin.buildModelFromXML(normalised.xml)
+            geometry = [
+                pin.buildGeomFromUrdfString(model, normalised.xml, kind, package_dirs=package_dirs)
+                for kind in (pin.GeometryType.COLLISION, pin.GeometryType.VISUAL)
+            ]
+    except (RuntimeError, ValueError, OSError) as exc:
+        reason = "; ".join(_urdfdom_errors(lines)) or _reason(exc)
+        raise ModelError(f"{reader.path}: Pinocchio could not build the model: {reason}") from None
+    errors = _urdfdom_errors(lines)
+    if errors:
+        raise ModelError(f"{reader.path}: urdfdom rejected the file: {'; '.join(errors)}")
+    for name in normalised.unbounded:
+        index = model.joints[model.getJointId(name)].idx_q
+        model.lowerPositionLimit[index] = -np.inf
+        model.upperPositionLimit[index] = np.inf
+    return model, geometry[0], geometry[1]
+
+
+def link_masses(reader: UrdfReader, root: Any) -> dict[str, float]:
+    """Every link's mass [kg]; a warning for each inertia no rigid body can have.
+
+    Links without ``<inertial>`` have mass 0 (frames). The inertia of a link without mass
+    is set to zero in ``root`` (a body without mass has none; MuJoCo ignores it too).
+    """
+    masses: dict[str, float] = {}
+    for link in root.findall("link"):
+        inertial = link.find("inertial")
+        if inertial is None:
+            masses[link.get("name")] = 0.0
+            continue
+        mass_element = reader.child(inertial, "mass")
+        mass = reader.number(mass_element, "value", minimum=0.0)
+        masses[link.get("name")] = mass
+        inertia = reader.child(inertial, "inertia")
+        names = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+        ixx, ixy, ixz, iyy, iyz, izz = (reader.number(inertia, k) for k in names)
+        matrix = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        if not matrix.any():
+            continue
+        moments = np.linalg.eigvalsh(matrix)
+        scale = abs(moments).max()
+        shown = np.array2string(moments, precision=6)
+        where = f'link "{link.get("name")}"'
+        if mass == 0.0:
+            reader.warn(
+                inertia, f"{where}: zero mass with a non-zero inertia (moments {shown} kg m^2); "
+                "the inertia is ignored",
+            )
+            for name in names:
+                inertia.set(name, "0")
+        elif moments[0] < -1e-9 * scale:
+            reader.warn(
+                inertia,
+                f"{where}: inertia matrix is not positive semi-definite (principal moments "
+                f"{shown} kg m^2); no physical body has it",
+            )
+        elif moments[0] + moments[1] < moments[2] - 1e-9 * scale:
+            reader.warn(
+                inertia,
+                f"{where}: principal moments {shown} kg m^2 violate the triangle inequality "
+                "I1 + I2 >= I3 (no physical body has them)",
+            )
+    return masses
+
+
+def check_moving_bodies(reader: UrdfReader, model: pin.Model, wetted: set[int]) -> None:
+    """Every joint moves something: mass or inertia in its subtree, or a wetted link.
+
+    A body of zero mass in the middle of a chain is fine (the "virtual" links between the
+    axes of a multi-axis joint); a joint whose whole subtree has no mass, no inertia and no
+    hydrodynamic link would make the mass matrix singular.
+
+    Args:
+        reader: The URDF's reader (for the file name).
+        model: The rigid-body model.
+        wetted: Ids of the joints that carry a hydrodynamic link (added mass).
+
+    Raises:
+        ModelError: a joint that moves nothing (the message names it and its links).
+    """
+    for joint_id in range(1, model.njoints):
+        subtree = list(model.subtrees[joint_id])
+        inertias = [model.inertias[j] for j in subtree]
+        if any(i.mass > 0.0 or np.any(i.inertia != 0.0) for i in inertias) or wetted & set(subtree):
+            continue
+        links = [
+            frame.name
+            for frame in model.frames
+            if frame.type == pin.FrameType.BODY and frame.parentJoint in subtree
+        ]
+        raise ModelError(
+            f"{reader.path}: joint {model.names[joint_id]!r} moves no mass: its links {links} "
+            "have no mass, no inertia and no collision geometry; give one of them an "
+            "<inertial> with a mass"
+        )
