@@ -68,6 +68,13 @@ def imported_modules(source: str) -> set[str]:
     return {name.split(".")[0] for name in found if not name.startswith(".")}
 
 
+def _top_level(source: str) -> str:
+    """The source's top-level statements only (what importing the module runs)."""
+    tree = ast.parse(source)
+    tree.body = [node for node in tree.body if isinstance(node, ast.Import | ast.ImportFrom)]
+    return ast.unparse(tree)
+
+
 def third_party(modules: set[str]) -> set[str]:
     """``modules`` less the standard library and this repository's own."""
     return {m for m in modules if m not in sys.stdlib_module_names and m not in FIRST_PARTY}
@@ -157,9 +164,16 @@ def test_a_cmeel_module_maps_to_its_distribution():
 
 
 def test_the_package_imports_only_declared_runtime_dependencies():
+    """The optional extra ``check`` (MuJoCo for ``uvms check``) is imported only on demand."""
     sources = sources_of(*RUNTIME_FOLDERS)
     assert len(sources) > 20
-    assert undeclared(sources, declared()) == []
+    assert undeclared(sources, declared("check")) == []
+    optional = set(declared("check")) - set(declared())
+    assert optional == {"mujoco"}
+    for path, source in sources.items():
+        if "mujoco" in imported_modules(source):
+            top = {n.split(".")[0] for n in imported_modules(_top_level(source))}
+            assert "mujoco" not in top, f"{path}: imports the optional mujoco at top level"
 
 
 def test_tests_and_benchmarks_import_only_declared_dependencies():

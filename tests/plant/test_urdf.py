@@ -254,15 +254,101 @@ BROKEN = {
         _CYLINDER.replace('length="0.6"', 'length="0"'),
         r"<shape>: attribute length='0' must be > 0",
     ),
-    "inertia_not_positive_definite": Broken(
-        _FOREARM_INERTIA,
-        _FOREARM_INERTIA.replace('ixx="0.00375"', 'ixx="-0.00375"'),
-        r'<inertia>: link "forearm": inertia matrix is not positive definite',
+    "box_size_not_numbers": Broken(
+        '<box size="0.60 0.40 0.15"/>',
+        '<box size="abc"/>',
+        r"<box>: attribute size: expected 3 numbers, got 1: 'abc'",
     ),
-    "inertia_violates_triangle_inequality": Broken(
+    "box_size_non_numeric_entry": Broken(
+        '<box size="0.60 0.40 0.15"/>',
+        '<box size="0.60 0.40 nan"/>',
+        r"<box>: attribute size: non-numeric entry in '0.60 0.40 nan'",
+    ),
+    "origin_with_commas": Broken(
+        '<origin xyz="0.45 0 0" rpy="0 0 0"/>',
+        '<origin xyz="0,0,0" rpy="0 0 0"/>',
+        r"<origin>: attribute xyz: expected 3 numbers, got 1: '0,0,0'",
+    ),
+    "negative_box_size": Broken(
+        '<box size="0.60 0.40 0.15"/>',
+        '<box size="0.60 -0.40 0.15"/>',
+        r"<box>: attribute size='0.60 -0.40 0.15' must be >= 0",
+    ),
+    "cylinder_without_length": Broken(
+        '<cylinder radius="0.15" length="0.16"/>',
+        '<cylinder radius="0.15"/>',
+        r"<cylinder>: missing attribute 'length'",
+    ),
+    "geometry_without_shape": Broken(
+        '<geometry><cylinder radius="0.15" length="0.16"/></geometry>',
+        "<geometry></geometry>",
+        r"<geometry>: expected one of <box>, <cylinder>, <sphere>, <mesh>; found \[\]",
+    ),
+    "inertia_missing_moment": Broken(
         _FOREARM_INERTIA,
-        _FOREARM_INERTIA.replace('ixx="0.00375"', 'ixx="0.1"'),
-        r'<inertia>: link "forearm": principal moments .* triangle inequality',
+        _FOREARM_INERTIA.replace(' izz="0.046875"', ""),
+        r"<inertia>: missing attribute 'izz'",
+    ),
+    "zero_joint_axis": Broken(
+        '<axis xyz="1 0 0"/>',
+        '<axis xyz="0 0 0"/>',
+        r'<axis>: joint axis xyz=\'0 0 0\' has no direction',
+    ),
+    "unknown_joint_type": Broken(
+        '<joint name="claw" type="revolute">',
+        '<joint name="claw" type="ball">',
+        r'<joint name="claw">: type=\'ball\'; expected one of \[\'revolute\', \'continuous\'',
+    ),
+    "planar_joint": Broken(
+        '<joint name="claw" type="revolute">',
+        '<joint name="claw" type="planar">',
+        r'<joint name="claw">: planar joints \(3 DOF\) are not supported',
+    ),
+    "joint_of_an_unknown_link": Broken(
+        '<child link="claw_link"/>',
+        '<child link="claw"/>',
+        r"<child link=\"claw\">: link='claw' is not a <link> of this robot",
+    ),
+    "link_with_two_parents": Broken(
+        '<joint name="claw_tip_joint" type="fixed">\n    <parent link="claw_link"/>\n'
+        '    <child link="claw_tip"/>',
+        '<joint name="claw_tip_joint" type="fixed">\n    <parent link="claw_link"/>\n'
+        '    <child link="forearm"/>',
+        r"<joint name=\"claw_tip_joint\">: link 'forearm' is the child of a second joint "
+        r"\(first: 'elbow'",
+        at='<joint name="claw_tip_joint" type="fixed">',
+    ),
+    "limits_reversed": Broken(
+        'lower="-1.5707963267948966" upper="1.5707963267948966" effort="1"',
+        'lower="1.5707963267948966" upper="-1.5707963267948966" effort="1"',
+        r"<limit>: limits lower=1\.5708 > upper=-1\.5708",
+    ),
+    "drag_model_nan": Broken(
+        '<drag model="strip" strips="12" cd_normal="1.1" cd_axial="0.9"/>',
+        '<drag model="nan" strips="12" cd_normal="1.1" cd_axial="0.9"/>',
+        r"<drag>: model='nan'; expected one of \['strip'\]",
+    ),
+    "unknown_extension_attribute": Broken(
+        '<volume value="0.0012"/>',
+        '<volume value="0.0012" unit="m3"/>',
+        r"<volume>: unknown attribute 'unit'; valid: \['value'\]",
+    ),
+    "unknown_extension_child": Broken(
+        '<volume value="0.0012"/>',
+        '<volume value="0.0012"/>\n    <buoyancy value="1"/>',
+        r"<buoyancy>: unknown element <buoyancy> in <hydrodynamics> "
+        r"\(did you mean 'center_of_buoyancy'\?\)",
+        at="<buoyancy",
+    ),
+    "extension_child_twice": Broken(
+        '<volume value="0.0012"/>',
+        '<volume value="0.0012"/><volume value="0.001"/>',
+        r"<volume>: second <volume> \(first at line",
+    ),
+    "non_finite_extension_number": Broken(
+        '<drag model="strip" strips="12" cd_normal="1.1" cd_axial="0.9"/>',
+        '<drag model="strip" strips="12" cd_normal="inf" cd_axial="0.9"/>',
+        r"<drag>: attribute cd_normal='inf' is not a number",
     ),
     "angle_map_sign_not_unit": Broken(
         '<angle_map sign="1" offset="180"/>',

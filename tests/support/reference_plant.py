@@ -13,15 +13,18 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import warnings
 from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
 from uvms_dyn import load_arm
-from uvms_dyn.assets import example_robot_urdf
+from uvms_dyn.assets import example_robot_urdf, shipped_arms
+from uvms_dyn.errors import UvmsWarning
 from uvms_dyn.plant.arm import ArmModel
 from uvms_dyn.plant.hydro import LinkHydro
+from uvms_dyn.testing import random_states
 
 
 class ReferenceParts(NamedTuple):
@@ -175,13 +178,20 @@ class ReferencePlant:
 
 # --------------------------------------------------------------------------- test arms
 
-ARM_NAMES = ("uvms_arm", "ur5", "panda")
+ARM_NAMES = ("uvms_arm", "ur5", "panda", "mixed_arm")
+"""The shipped arm, two example-robot-data arms, and the shipped arm with every joint type
+(continuous, prismatic, revolute, fixed with massless frames; urdf/mixed_arm.urdf)."""
 
 
 @functools.cache
 def arm_by_name(name: str) -> ArmModel:
-    """The shipped arm or an example-robot-data arm (hydrodynamics from its collision geometry)."""
-    return load_arm() if name == "uvms_arm" else load_arm(example_robot_urdf(name))
+    """A shipped arm or an example-robot-data arm (hydrodynamics from its collision geometry)."""
+    shipped = shipped_arms()
+    if name in shipped:
+        return load_arm(shipped[name])
+    with warnings.catch_warnings():  # panda's mimic finger: simulated independently
+        warnings.simplefilter("ignore", UvmsWarning)
+        return load_arm(example_robot_urdf(name))
 
 
 def with_links(arm: ArmModel, **changes: object) -> ArmModel:
@@ -199,6 +209,6 @@ def without_drag(arm: ArmModel) -> ArmModel:
 def random_state(
     arm: ArmModel, rng: np.random.Generator, speed: float = 1.0
 ) -> tuple[np.ndarray, np.ndarray]:
-    """A configuration within the limits and joint velocities of typical size ``speed``."""
-    low, high = arm.model.lowerPositionLimit, arm.model.upperPositionLimit
-    return rng.uniform(low, high), speed * rng.standard_normal(arm.nv)
+    """A configuration within the limits (±π without) and velocities of typical size ``speed``."""
+    ((q, v),) = random_states(arm, rng, 1, speed)
+    return q, v

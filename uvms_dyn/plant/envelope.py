@@ -206,6 +206,52 @@ def _linear_damping(density: float, radius: float, length: float) -> np.ndarray:
     return LINEARISATION_SPEED * np.array([axial, cross_flow, cross_flow, 0.0, rotation, rotation])
 
 
+def _link_hydro(
+    link: str, solids: list[Solid], joint_id: int, model: pin.Model, water: Water, mass: float
+) -> LinkHydro:
+    """The envelope and default coefficients of one link from the solids of its geometry."""
+    volume, centroid, second = _combine(solids)
+    if not volume > 0.0:
+        raise ModelError(f"link {link!r}: collision geometry encloses no volume")
+    _, vectors = np.linalg.eigh(second)
+    axis = vectors[:, 0]
+    offset = float(centroid @ axis)
+    low = min(s.centroid @ axis - s.support(axis) for s in solids) - offset
+    high = max(s.centroid @ axis + s.support(axis) for s in solids) - offset
+    length = high - low
+    if not length > 0.0:
+        raise ModelError(f"link {link!r}: collision geometry has no extent")
+    radius = float(np.sqrt(volume / (np.pi * length)))
+    placement = np.eye(4)
+    placement[:3, :3] = _frame_with_x(axis)
+    placement[:3, 3] = centroid + 0.5 * (low + high) * axis
+    x_axis = np.array([1.0, 0.0, 0.0])
+    for array in (placement, x_axis, centroid):
+        array.setflags(write=False)
+    added = strip_added_mass(water.density, radius, length, x_axis)
+    added.setflags(write=False)
+    damping = _linear_damping(water.density, radius, length)
+    damping.setflags(write=False)
+    return LinkHydro(
+        link=link,
+        joint=model.names[joint_id],
+        joint_id=joint_id,
+        joint_M_hydro=placement,
+        radius=radius,
+        length=length,
+        axis=x_axis,
+        volume=volume,
+        center_of_buoyancy=centroid,
+        added_mass=added,
+        drag_strips=DRAG_STRIPS,
+        cd_normal=CD_NORMAL,
+        cd_axial=CD_AXIAL,
+        linear_damping=damping,
+        link_mass=mass,
+        source="geometry",
+    )
+
+
 def derive_link_hydro(
     model: pin.Model,
     collision_model: pin.GeometryModel,
@@ -225,7 +271,8 @@ def derive_link_hydro(
         the order the geometry appears (``source="geometry"``).
 
     Raises:
-        ModelError: an unsupported geometry type, or a geometry without volume.
+        ModelError: an unsupported geometry type, a geometry without volume or extent, or
+            one too small or too large for the arithmetic of the envelope (the link named).
     """
     grouped: dict[str, list[pin.GeometryObject]] = {}
     for geometry_object in collision_model.geometryObjects:
@@ -236,45 +283,13 @@ def derive_link_hydro(
     links = []
     for link, objects in grouped.items():
         solids = [_solid(o, f"link {link!r} geometry {o.name!r}") for o in objects]
-        volume, centroid, second = _combine(solids)
-        if not volume > 0.0:
-            raise ModelError(f"link {link!r}: collision geometry encloses no volume")
-        _, vectors = np.linalg.eigh(second)
-        axis = vectors[:, 0]
-        offset = float(centroid @ axis)
-        low = min(s.centroid @ axis - s.support(axis) for s in solids) - offset
-        high = max(s.centroid @ axis + s.support(axis) for s in solids) - offset
-        length = high - low
-        radius = float(np.sqrt(volume / (np.pi * length)))
-        placement = np.eye(4)
-        placement[:3, :3] = _frame_with_x(axis)
-        placement[:3, 3] = centroid + 0.5 * (low + high) * axis
-        x_axis = np.array([1.0, 0.0, 0.0])
-        joint_id = int(objects[0].parentJoint)
-        for array in (placement, x_axis, centroid):
-            array.setflags(write=False)
-        added = strip_added_mass(water.density, radius, length, x_axis)
-        added.setflags(write=False)
-        damping = _linear_damping(water.density, radius, length)
-        damping.setflags(write=False)
-        links.append(
-            LinkHydro(
-                link=link,
-                joint=model.names[joint_id],
-                joint_id=joint_id,
-                joint_M_hydro=placement,
-                radius=radius,
-                length=length,
-                axis=x_axis,
-                volume=volume,
-                center_of_buoyancy=centroid,
-                added_mass=added,
-                drag_strips=DRAG_STRIPS,
-                cd_normal=CD_NORMAL,
-                cd_axial=CD_AXIAL,
-                linear_damping=damping,
-                link_mass=float(masses.get(link, 0.0)),
-                source="geometry",
-            )
-        )
+        joint_id, mass = int(objects[0].parentJoint), float(masses.get(link, 0.0))
+        with np.errstate(divide="raise", over="raise", invalid="raise"):
+            try:
+                links.append(_link_hydro(link, solids, joint_id, model, water, mass))
+            except FloatingPointError as exc:
+                raise ModelError(
+                    f"link {link!r}: collision geometry too small or too large for an "
+                    f"envelope ({exc})"
+                ) from None
     return tuple(links)

@@ -38,7 +38,14 @@ from uvms_dyn.errors import InputError, ModelError, UvmsWarning, did_you_mean
 from uvms_dyn.plant.actuator import ActuatorParams
 from uvms_dyn.plant.arm import AngleMap, ArmModel, JointInfo
 from uvms_dyn.plant.envelope import derive_link_hydro
-from uvms_dyn.plant.hydro import CD_AXIAL, CD_NORMAL, DRAG_STRIPS, LinkHydro, strip_added_mass
+from uvms_dyn.plant.hydro import (
+    CD_AXIAL,
+    CD_NORMAL,
+    DRAG_STRIPS,
+    LinkHydro,
+    link_table,
+    strip_added_mass,
+)
 from uvms_dyn.plant.urdf_model import (
     UrdfReader,
     build_models,
@@ -148,7 +155,7 @@ def _check_extension(reader: UrdfReader, element: Any) -> None:
         if child.tag not in children:
             hint = did_you_mean(child.tag, children)
             raise reader.fail(
-                child, f"unknown element <{child.tag}>{hint} in <{element.tag}>; "
+                child, f"unknown element <{child.tag}> in <{element.tag}>{hint}; "
                 f"valid: {list(children)}",
             )
         if child.tag in seen:
@@ -280,6 +287,17 @@ def _parse_link_hydro(
         linear_damping=_frozen(damping),
         link_mass=masses.get(link, 0.0),
     )
+
+
+def _declared_link_hydro(
+    reader: UrdfReader, element: Any, model: pin.Model, water: Water, masses: dict[str, float]
+) -> LinkHydro:
+    """:func:`_parse_link_hydro`, with a value too small or large for its arithmetic an error."""
+    with np.errstate(divide="raise", over="raise", invalid="raise"):
+        try:
+            return _parse_link_hydro(reader, element, model, water, masses)
+        except FloatingPointError as exc:
+            raise reader.fail(element, f"values too small or too large ({exc})") from None
 
 
 def _parse_added_mass(
@@ -436,6 +454,26 @@ def load_arm(
             raise ModelError(f"{warning} (strict)") from None
 
 
+def _check_link_arithmetic(reader: UrdfReader, link: LinkHydro, water: Water) -> None:
+    """The plant's per-link arithmetic (:func:`~uvms_dyn.plant.hydro.link_table`) stays finite.
+
+    Raises:
+        ModelError: a value so small or large that it overflows (the link named).
+    """
+    with np.errstate(divide="raise", over="raise", invalid="raise"):
+        try:
+            table = link_table([link], water.density, water.gravity)
+            finite = bool(np.all(np.isfinite(table.values)) and np.all(np.isfinite(table.strips)))
+        except FloatingPointError as exc:
+            finite, reason = False, str(exc)
+        else:
+            reason = "a non-finite coefficient"
+    if not finite:
+        raise ModelError(
+            f"{reader.path}: link {link.link!r}: hydrodynamic values out of range ({reason})"
+        )
+
+
 def _package_dirs(urdf: Path, package_dirs: Iterable[str | Path] | None) -> list[str]:
     if package_dirs is not None:
         return [str(p) for p in package_dirs]
@@ -496,17 +534,22 @@ def _load(path: str | Path | None, package_dirs: Iterable[str | Path] | None) ->
     joints.sort(key=lambda joint: joint.index)
 
     links = tuple(
-        _parse_link_hydro(reader, element, model, water, masses)
+        _declared_link_hydro(reader, element, model, water, masses)
         for element in hydro_elements.values()
     )
     if not links:
-        links = derive_link_hydro(model, collision_model, water, masses)
+        try:
+            links = derive_link_hydro(model, collision_model, water, masses)
+        except ModelError as exc:
+            raise ModelError(f"{urdf}: {exc}") from None
         logger.info(
             "%s: no <hydrodynamics> elements; derived %d hydrodynamic links from the collision "
             "geometry with default coefficients (uvms_dyn/plant/envelope.py)",
             urdf,
             len(links),
         )
+    for link in links:
+        _check_link_arithmetic(reader, link, water)
     check_moving_bodies(reader, model, {link.joint_id for link in links})
     return ArmModel(
         name=root.get("name"),

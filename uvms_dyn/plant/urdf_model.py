@@ -263,11 +263,13 @@ def check_standard(reader: UrdfReader, root: Any) -> None:
 
     Raises:
         ModelError: a missing, non-numeric or out-of-range value, an unknown joint type,
-            a joint naming a link that does not exist, a zero joint axis.
+            a joint naming a link that does not exist, a link with two parent joints, not
+            one root link, a loop of joints, a zero joint axis.
     """
     links = _named(reader, root, "link")
     for link in links.values():
         _check_children(reader, link)
+    parents: dict[str, Any] = {}
     for joint in _named(reader, root, "joint").values():
         kind = joint.get("type")
         if kind not in JOINT_TYPES:
@@ -279,6 +281,13 @@ def check_standard(reader: UrdfReader, root: Any) -> None:
                 raise reader.fail(
                     element, f"link={element.get('link')!r} is not a <link> of this robot"
                 )
+        child = joint.find("child").get("link")
+        if child in parents:
+            raise reader.fail(
+                joint, f"link {child!r} is the child of a second joint (first: "
+                f"{parents[child].get('name')!r} at line {parents[child].sourceline})",
+            )
+        parents[child] = joint
         axis = joint.find("axis")
         if kind in ("revolute", "continuous", "prismatic") and axis is not None:
             xyz = reader.numbers(axis, axis.get("xyz", "1 0 0"), 3, "attribute xyz")
@@ -287,6 +296,32 @@ def check_standard(reader: UrdfReader, root: Any) -> None:
         mimic = joint.find("mimic")
         if mimic is not None and mimic.get("joint") is None:
             raise reader.fail(mimic, "missing attribute 'joint'")
+    _check_tree(reader, root, links, parents)
+
+
+def _check_tree(
+    reader: UrdfReader, root: Any, links: dict[str, Any], parents: dict[str, Any]
+) -> None:
+    """One root link, and every link reached from it (no loop of joints)."""
+    roots = [name for name in links if name not in parents]
+    if len(roots) != 1:
+        found = "no root link (the joints form a loop)" if not roots else f"root links {roots}"
+        raise reader.fail(root, f"expected one root link, found {found}")
+    children: dict[str, list[str]] = {}
+    for child, joint in parents.items():
+        children.setdefault(joint.find("parent").get("link"), []).append(child)
+    reached, todo = set(), [roots[0]]
+    while todo:
+        link = todo.pop()
+        reached.add(link)
+        todo += [c for c in children.get(link, ()) if c not in reached]
+    if len(reached) != len(links):
+        lost = [name for name in links if name not in reached]
+        raise reader.fail(
+            parents[lost[0]],
+            f"links {lost} are not connected to the root link {roots[0]!r} (their joints "
+            "form a loop)",
+        )
 
 
 @dataclass(frozen=True)
