@@ -72,7 +72,7 @@ TOLERANCES = {
     "Ṁ − 2C skew, Christoffel C": 1e-6,
     "energy conserved (no drag, current, actuators)": 1e-6,
     "drag dissipates, still water": 0.0,
-    "drag dissipates per link, in a current": 1e-12,
+    "drag dissipates per link, in a current": 0.0,
     "buoyancy = −∂U_B/∂q": 1e-6,
     "gravity = −∂U_g/∂q": 1e-6,
     "MuJoCo: M_RB": 1e-9,
@@ -216,15 +216,19 @@ def _mass_identities(plant: Plant, states: Sequence[tuple[np.ndarray, np.ndarray
         mass, added = terms.mass, terms.mass_added
         scale = np.abs(mass).max()
         asymmetry = max(asymmetry, _relative(np.abs(mass - mass.T).max(), scale))
-        added_asymmetry = max(added_asymmetry, _relative(np.abs(added - added.T).max(), scale))
+        added_scale = np.abs(added).max()
+        added_asymmetry = max(
+            added_asymmetry, _relative(np.abs(added - added.T).max(), added_scale)
+        )
         eigenvalues = np.linalg.eigvalsh(0.5 * (mass + mass.T))
         definite = min(definite, eigenvalues[0] / eigenvalues[-1])
-        semi_definite = min(semi_definite, np.linalg.eigvalsh(0.5 * (added + added.T))[0] / scale)
+        lowest = np.linalg.eigvalsh(0.5 * (added + added.T))[0]
+        semi_definite = min(semi_definite, _relative(lowest, added_scale))
     return [
-        _identity("M symmetric", asymmetry),
+        _identity("M symmetric", asymmetry, "max|M − Mᵀ|/max|M|"),
         _identity("M positive definite", definite, "smallest λ(M)/largest"),
-        _identity("M_A symmetric", added_asymmetry),
-        _identity("M_A positive semi-definite", -semi_definite, "−smallest λ(M_A)/max|M|"),
+        _identity("M_A symmetric", added_asymmetry, "max|M_A − M_Aᵀ|/max|M_A|"),
+        _identity("M_A positive semi-definite", -semi_definite, "−smallest λ(M_A)/max|M_A|"),
     ]
 
 
@@ -443,7 +447,7 @@ def _mujoco_identities(plant: Plant, states: Sequence[tuple[np.ndarray, np.ndarr
         rigid_bias = terms.coriolis_rigid + terms.gravity
         mass = full[np.ix_(dofs, dofs)]
         worst[0] = max(worst[0], _relative(np.abs(mass - terms.mass_rigid).max(),
-                                           max(1.0, np.abs(terms.mass_rigid).max())))
+                                           np.abs(terms.mass_rigid).max()))
         worst[1] = max(worst[1], _relative(np.abs(data.qfrc_bias[dofs] - rigid_bias).max(),
                                            max(1.0, np.abs(rigid_bias).max())))
         # the rigid acceleration, as the residual of M_RB q̈ = τ − (C_RB q̇ + g)

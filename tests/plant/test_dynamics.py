@@ -3,13 +3,10 @@
 from __future__ import annotations
 
 import dataclasses
-import os
-import tempfile
 
 import numpy as np
 import pinocchio as pin
 import pytest
-from lxml import etree
 
 from tests.support.reference_plant import (
     ARM_NAMES,
@@ -22,6 +19,7 @@ from uvms_dyn.errors import InputError, ModelError
 from uvms_dyn.plant.dynamics import Plant, chain_layout
 from uvms_dyn.plant.integrate import rk4_solve
 from uvms_dyn.plant.kernels.kinematics import chain_kinematics
+from uvms_dyn.testing import TOLERANCES, assert_dynamics_identities
 
 CURRENT = np.array([0.25, -0.15, 0.1])
 
@@ -125,16 +123,11 @@ def test_terms_sum_to_bias_and_dynamics_invert(name):
 
 
 @pytest.mark.parametrize("name", ARM_NAMES)
-def test_mass_matrix_symmetric_positive_definite(name):
-    plant = Plant(arm_by_name(name))
-    rng = np.random.default_rng(4)
-    for _ in range(10):
-        q, _ = random_state(plant.arm, rng)
-        terms = plant.terms(q, np.zeros(plant.nv))
-        for matrix in (terms.mass, terms.mass_added):
-            np.testing.assert_allclose(matrix, matrix.T, rtol=0, atol=1e-14 * scale_of(matrix))
-        assert np.linalg.eigvalsh(terms.mass_added).min() >= -1e-12 * scale_of(terms.mass_added)
-        assert np.linalg.eigvalsh(terms.mass).min() > 0.0
+def test_every_dynamics_identity_of_the_public_helper_holds(name):
+    """uvms_dyn.testing at 10 states: M SPD, M_A PSD, Ṁ − 2C, Christoffel C, energy, drag,
+    the buoyancy and gravity gradients, MuJoCo's rigid part (each identity ran)."""
+    report = assert_dynamics_identities(arm_by_name(name), states=10, seed=4)
+    assert [row.name for row in report.identities if row.passed] == list(TOLERANCES)
 
 
 def _added_mass_matrix(plant: Plant, q: np.ndarray) -> np.ndarray:
@@ -142,8 +135,8 @@ def _added_mass_matrix(plant: Plant, q: np.ndarray) -> np.ndarray:
 
 
 @pytest.mark.parametrize("name", ARM_NAMES)
-def test_added_mass_bias_is_christoffel_term_and_skew_along_velocity(name):
-    """T3: b_A = Σ (∂M_kj/∂q_i − ½ ∂M_ij/∂q_k) q̇_i q̇_j; hence q̇ᵀ(Ṁ − 2C)q̇ = 0."""
+def test_added_mass_bias_is_christoffel_term_of_the_added_mass(name):
+    """T3: b_A = Σ (∂M_A,kj/∂q_i − ½ ∂M_A,ij/∂q_k) q̇_i q̇_j, the added mass on its own."""
     plant = Plant(arm_by_name(name))  # no current: b_A is then purely the velocity-quadratic term
     rng = np.random.default_rng(5)
     step = 1e-5
@@ -164,10 +157,7 @@ def test_added_mass_bias_is_christoffel_term_and_skew_along_velocity(name):
         np.testing.assert_allclose(
             terms.added_mass, christoffel, rtol=1e-6, atol=1e-7 * scale_of(christoffel)
         )
-        # Ṁ_total along q̇ (central differences) against 2 q̇ᵀ C q̇, C q̇ the velocity-quadratic bias
-        mass_dot = (plant.mass_matrix(q + step * v) - plant.mass_matrix(q - step * v)) / (2 * step)
-        quadratic = terms.coriolis_rigid + terms.added_mass
-        np.testing.assert_allclose(v @ mass_dot @ v, 2.0 * v @ quadratic, rtol=1e-6, atol=1e-8)
+    # q̇ᵀ(Ṁ − 2C)q̇ = 0 for the whole M: uvms_dyn.testing (test_every_dynamics_identity_...)
 
 
 def _neutral_arm(name: str):
@@ -206,28 +196,6 @@ def test_neutral_links_have_no_static_torque(name):
         np.testing.assert_allclose(
             plant.bias(q, np.zeros(plant.nv)), 0.0, atol=1e-12 * scale_of(terms.gravity)
         )
-
-
-@pytest.mark.parametrize("name", ARM_NAMES)
-def test_buoyancy_and_gravity_are_gradients_of_their_potentials(name):
-    """b_B = ∂U_B/∂q, g = ∂U_g/∂q by central differences (torques are their negatives)."""
-    plant = Plant(arm_by_name(name))
-    rng = np.random.default_rng(7)
-    step = 1e-6
-    zero = np.zeros(plant.nv)
-    for _ in range(3):
-        q, _ = random_state(plant.arm, rng)
-        terms = plant.terms(q, zero)
-        grad_b = np.empty(plant.nv)
-        grad_g = np.empty(plant.nv)
-        for i in range(plant.nv):
-            dq = np.zeros(plant.nv)
-            dq[i] = step
-            up, down = plant.energy(q + dq, zero), plant.energy(q - dq, zero)
-            grad_b[i] = (up.potential_buoyancy - down.potential_buoyancy) / (2 * step)
-            grad_g[i] = (up.potential_gravity - down.potential_gravity) / (2 * step)
-        np.testing.assert_allclose(terms.buoyancy, grad_b, rtol=1e-6, atol=1e-7 * scale_of(grad_b))
-        np.testing.assert_allclose(terms.gravity, grad_g, rtol=1e-6, atol=1e-7 * scale_of(grad_g))
 
 
 def _free_motion(plant: Plant, y0: np.ndarray, seconds: float, step: float) -> np.ndarray:
@@ -309,78 +277,6 @@ def test_density_override_scales_added_mass_drag_and_buoyancy():
             getattr(b, field), 1.025 * getattr(a, field), rtol=1e-12, atol=1e-12
         )
     np.testing.assert_allclose(b.mass_rigid, a.mass_rigid, rtol=0, atol=0)
-
-
-# --------------------------------------------------------------------------- MuJoCo
-
-
-def _mujoco_model(path):
-    """MuJoCo model of the same URDF: rigid bodies only, every constraint and passive force off.
-
-    MuJoCo reads a URDF <inertial> relative to the link frame and diagonalises
-    the full inertia into a principal frame; the root link is welded to the
-    world (fixed base); <dynamics damping/friction> become dof damping and
-    frictionloss, and limits become constraints, all disabled here. Geometry is
-    stripped (it would only add contacts and unresolved package:// meshes;
-    explicit inertials make MuJoCo ignore geom masses).
-    """
-    mujoco = pytest.importorskip("mujoco")
-    root = etree.parse(str(path)).getroot()
-    for link in root.findall("link"):
-        for tag in ("visual", "collision"):
-            for element in link.findall(tag):
-                link.remove(element)
-    with tempfile.TemporaryDirectory() as folder:
-        urdf = os.path.join(folder, "arm.urdf")
-        with open(urdf, "wb") as handle:
-            handle.write(etree.tostring(root))
-        model = mujoco.MjModel.from_xml_path(urdf)
-    for flag in (
-        "CONTACT",
-        "CONSTRAINT",
-        "EQUALITY",
-        "LIMIT",
-        "FRICTIONLOSS",
-        "SPRING",
-        "DAMPER",
-        "ACTUATION",
-    ):
-        model.opt.disableflags |= getattr(mujoco.mjtDisableBit, f"mjDSBL_{flag}")
-    return mujoco, model
-
-
-@pytest.mark.parametrize("name", ARM_NAMES)
-def test_mujoco_agrees_with_rigid_part(name):
-    plant = Plant(arm_by_name(name))
-    arm = plant.arm
-    mujoco, model = _mujoco_model(arm.path)
-    data = mujoco.MjData(model)
-    dofs = [model.jnt_dofadr[model.joint(joint).id] for joint in arm.joint_names]
-    assert model.nv == arm.nv
-    np.testing.assert_allclose(model.opt.gravity, [0.0, 0.0, -plant.water.gravity], rtol=1e-15)
-    rng = np.random.default_rng(12)
-    full = np.zeros((model.nv, model.nv))
-    for _ in range(50):
-        q, v = random_state(arm, rng)
-        tau = 5.0 * rng.standard_normal(arm.nv)
-        data.qpos[:] = 0.0
-        data.qvel[:] = 0.0
-        data.qfrc_applied[:] = 0.0
-        data.qpos[dofs], data.qvel[dofs], data.qfrc_applied[dofs] = q, v, tau
-        mujoco.mj_forward(model, data)
-        mujoco.mj_fullM(model, data, full)
-        terms = plant.terms(q, v)
-        rigid_bias = terms.coriolis_rigid + terms.gravity
-        np.testing.assert_allclose(
-            full[np.ix_(dofs, dofs)], terms.mass_rigid, rtol=1e-9, atol=1e-12
-        )
-        np.testing.assert_allclose(
-            data.qfrc_bias[dofs], rigid_bias, rtol=1e-9, atol=1e-9 * scale_of(rigid_bias)
-        )
-        rigid_qdd = np.linalg.solve(terms.mass_rigid, tau - rigid_bias)
-        np.testing.assert_allclose(
-            data.qacc[dofs], rigid_qdd, rtol=1e-9, atol=1e-9 * scale_of(rigid_qdd)
-        )
 
 
 # --------------------------------------------------------------------------- boundary

@@ -154,16 +154,14 @@ def test_current_along_a_link_gives_only_axial_drag_on_it(name):
 
 
 @pytest.mark.parametrize("name", ARM_NAMES)
-def test_drag_dissipates(name):
-    """T6: q̇ᵀτ_drag < 0 in still water; with a current, each link's power relative to it ≤ 0."""
+def test_drag_dissipates_on_some_link_in_a_current(name):
+    """T6 (q̇ᵀτ_drag < 0 in still water, per-link power <= 0 in a current) is in
+    uvms_dyn.testing; here: in a current, some link's power relative to the water is < 0."""
     arm = arm_by_name(name)
-    still = Plant(arm, arm.water.replace(current=np.zeros(3)))
     flowing = Plant(arm, arm.water.replace(current=[0.4, 0.2, -0.1]))
     rng = np.random.default_rng(24)
     for _ in range(20):
         q, v = random_state(arm, rng)
-        assert v @ -still.terms(q, v).drag < 0.0
         wrenches = flowing.link_wrenches(q, v)
         power = np.einsum("ij,ij->i", wrenches.drag, wrenches.relative_twist)
-        assert np.all(power <= 0.0)
         assert power.min() < 0.0

@@ -15,6 +15,7 @@ from tests.support.urdf_variants import line_of, variant
 from uvms_dyn import ModelError, load_arm
 from uvms_dyn.assets import SHIPPED_ARM, URDF_DIR
 from uvms_dyn.plant.actuator import ActuatorParams
+from uvms_dyn.plant.urdf import DERIVED_SPEED_MAX
 from uvms_dyn.plant.water import Water
 
 
@@ -123,6 +124,22 @@ def test_joint_without_actuator_gets_a_valve_from_its_urdf_limits(tmp_path):
         neck.velocity,
     )
     assert params.pressure_gain == neck.effort / neck.velocity
+
+
+def test_a_derived_valve_is_no_faster_than_a_hydraulic_one(tmp_path):
+    """A URDF velocity limit above DERIVED_SPEED_MAX (an electric arm's) is capped; the stall
+    torque stays the effort limit."""
+    path = tmp_path / "fast.urdf"
+    path.write_text(
+        '<robot name="fast"><link name="a"/><link name="b"><inertial><mass value="1"/>'
+        '<inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>'
+        '<joint name="j" type="revolute"><parent link="a"/><child link="b"/>'
+        '<limit lower="-1" upper="1" effort="80" velocity="30"/></joint></robot>'
+    )
+    joint = load_arm(path).joints[0]
+    assert joint.velocity == 30.0
+    assert (joint.actuator.no_load_speed, joint.actuator.torque_max) == (DERIVED_SPEED_MAX, 80.0)
+    assert joint.actuator.pressure_gain == 80.0 / DERIVED_SPEED_MAX
 
 
 def test_optional_actuator_values_take_their_defaults(tmp_path):

@@ -39,23 +39,27 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _show_warning(message: Any, category: type[Warning], *args: Any, **kwargs: Any) -> None:
-    """Print a UvmsWarning as one line on stderr; any other warning as Python does."""
-    if issubclass(category, UvmsWarning):
-        print(f"uvms: warning: {message}", file=sys.stderr)
-    else:
-        _python_show_warning(message, category, *args, **kwargs)
+def _one_line_warnings(previous: Any) -> Any:
+    """A ``warnings.showwarning`` that prints a UvmsWarning as one line, others as ``previous``."""
 
+    def show(message: Any, category: type[Warning], *args: Any, **kwargs: Any) -> None:
+        if issubclass(category, UvmsWarning):
+            print(f"uvms: warning: {message}", file=sys.stderr)
+        else:
+            previous(message, category, *args, **kwargs)
 
-_python_show_warning = warnings.showwarning
+    return show
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``uvms`` command; return its exit status."""
     args = build_parser().parse_args(argv)
-    warnings.showwarning = _show_warning
+    previous = warnings.showwarning
+    warnings.showwarning = _one_line_warnings(previous)
     try:
         return int(args.execute(args))
     except UvmsError as exc:
         print(f"uvms {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    finally:
+        warnings.showwarning = previous

@@ -113,10 +113,10 @@ def resolve_controller(text: str | ControllerSpec) -> ControllerSpec:
     """Make sure the controller is registered (importing what it names) and has the preset.
 
     Args:
-        text: ``[package.module:]NAME[@PRESET]``, or a parsed spec.
+        text: ``[package.module:]NAME[@PRESET]``, or a parsed :class:`ControllerSpec`.
 
     Returns:
-        The spec.
+        The :class:`ControllerSpec`.
 
     Raises:
         ControllerError: bad syntax, a module that does not import or registers no such

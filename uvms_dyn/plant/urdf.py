@@ -348,12 +348,20 @@ def _parse_added_mass(
     return matrix
 
 
+#: The fastest no-load speed of a derived valve [rad/s (m/s)]: a hydraulic underwater arm's
+#: (the shipped arm's valves reach 0.25 rad/s, work-class manipulators about 1 rad/s). The
+#: velocity limits of electric arms' URDFs (up to 50 rad/s, 10 000 as a placeholder) would
+#: make a valve hundreds of times faster than the one the default controllers are tuned on.
+DERIVED_SPEED_MAX = 1.0
+
+
 def _default_actuator(effort: float, velocity: float) -> ActuatorParams:
     """A valve whose stall torque and no-load speed are the URDF's effort and velocity limits.
 
-    A limit that is missing (0 in Pinocchio) falls back to 10 N m or 1 rad/s.
+    The no-load speed is at most :data:`DERIVED_SPEED_MAX`. A limit that is missing (0 in
+    Pinocchio) falls back to 10 N m or 1 rad/s.
     """
-    speed = velocity if velocity > 0 else 1.0
+    speed = min(velocity, DERIVED_SPEED_MAX) if velocity > 0 else 1.0
     torque = effort if effort > 0 else 10.0
     return ActuatorParams(no_load_speed=speed, torque_max=torque, pressure_gain=torque / speed)
 
