@@ -1,4 +1,4 @@
-"""Every URDF of example-robot-data underwater: load, ``uvms check``, ``any_sine`` run, bounds, view.
+"""Every URDF of example-robot-data underwater: load, ``uvms check``, any_sine, bounds, view.
 
     python benchmarks/any_arm_sweep.py [--duration S] [--only TEXT] [--no-view]
 
@@ -25,12 +25,12 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from tests.support.example_robots import example_robot_urdfs, fixed_base_arm, label  # noqa: E402
-from uvms_dyn import load_arm  # noqa: E402
-from uvms_dyn.cli import main  # noqa: E402
-from uvms_dyn.errors import UvmsError, UvmsWarning  # noqa: E402
-from uvms_dyn.experiment.record import load_run  # noqa: E402
-from uvms_dyn.testing import check_dynamics_identities  # noqa: E402
+from tests.support.example_robots import example_robot_urdfs, fixed_base_arm, label
+from uvms_dyn import load_arm
+from uvms_dyn.cli import main
+from uvms_dyn.errors import UvmsError, UvmsWarning
+from uvms_dyn.experiment.record import load_run
+from uvms_dyn.testing import check_dynamics_identities
 
 
 def quiet(argv: list[str]) -> tuple[int, str]:
@@ -101,8 +101,8 @@ def main_sweep(argv: list[str] | None = None) -> int:
         with tempfile.TemporaryDirectory() as folder:
             result = sweep_one(path, Path(folder), args.duration, not args.no_view)
         results.append(result)
-        steps = [f"{key} {result[key] if result[key] == 'ok' else 'FAIL'}"
-                 for key in ("load", "check", "run", "bounds", "view") if key in result]  # fmt: skip
+        keys = ("load", "check", "run", "bounds", "view")
+        steps = [f"{k} {'ok' if result[k] == 'ok' else 'FAIL'}" for k in keys if k in result]
         rms = " rms median {:.3g} max {:.3g} deg".format(*result["rms"]) if "rms" in result else ""
         print(f"{result['label']:<62} {', '.join(steps)}{rms} "
               f"({time.perf_counter() - start:.0f} s)", flush=True)

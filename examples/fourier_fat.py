@@ -32,7 +32,7 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
-from uvms_control import ControllerBase, Estimates, register
+from uvms_control import ControllerBase, register
 from uvms_control.fat import stacked_p0
 from uvms_control.params import (
     ControllerParams,

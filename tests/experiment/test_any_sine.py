@@ -14,7 +14,6 @@ from uvms_dyn.experiment.reference import AMPLITUDE_FRACTION, SPEED_FRACTION, UN
 from uvms_dyn.experiment.scenario import Scenario, load_scenario, with_duration
 from uvms_dyn.experiment.sections import DEFAULT_CONTROLLED
 
-
 pytestmark = pytest.mark.filterwarnings("ignore::uvms_dyn.errors.UvmsWarning")  # panda's mimic
 
 
