@@ -22,6 +22,7 @@ from uvms_dyn.errors import (
     SimulationInterrupted,
     SimulationStopped,
     UvmsError,
+    UvmsWarning,
     ViewerError,
 )
 
@@ -44,6 +45,7 @@ __all__ = [
     "SimulationInterrupted",
     "SimulationStopped",
     "UvmsError",
+    "UvmsWarning",
     "ViewerError",
     "load_arm",
 ]

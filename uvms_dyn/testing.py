@@ -36,6 +36,7 @@ magnitudes involved, so the tolerances hold for any arm):
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import os
@@ -401,8 +402,12 @@ def _mujoco_model(arm: ArmModel) -> Any:
     """
     import mujoco
 
-    lines: list[str] = []  # MuJoCo prints its warnings on stdout
-    with tempfile.TemporaryDirectory() as folder, captured_output(lines, (1, 2)):
+    lines: list[str] = []  # MuJoCo prints its warnings on stdout, and logs them in the cwd
+    with (
+        tempfile.TemporaryDirectory() as folder,
+        contextlib.chdir(folder),
+        captured_output(lines, (1, 2)),
+    ):
         urdf = os.path.join(folder, "arm.urdf")
         with open(urdf, "w", encoding="utf-8") as handle:
             handle.write(rigid_urdf_text(arm))

@@ -233,11 +233,18 @@ def test_urdfdom_reason_reaches_the_one_line_message_and_nothing_reaches_stderr(
     assert capfd.readouterr().err == ""
 
 
-def test_a_robot_without_links_names_urdfdom_reason(tmp_path):
-    path = tmp_path / "empty.urdf"
-    path.write_text('<?xml version="1.0"?>\n<robot name="empty"></robot>\n')
-    with pytest.raises(ModelError, match=r"empty\.urdf: Pinocchio could not build the model: No "
-                                         r"link elements found"):  # fmt: skip
+@pytest.mark.parametrize(
+    ("body", "message"),
+    [
+        ("", r':2: <robot name="r">: the robot has no <link> elements'),
+        ('<link name="a"/><link name="b"/>', r":2: <robot name=\"r\">: expected one root link, "
+                                             r"found root links \['a', 'b'\]"),
+    ],
+)  # fmt: skip
+def test_a_robot_that_is_not_one_tree_is_an_error(tmp_path, body, message):
+    path = tmp_path / "robot.urdf"
+    path.write_text(f'<?xml version="1.0"?>\n<robot name="r">{body}</robot>\n')
+    with pytest.raises(ModelError, match=re.escape(str(path)) + message):
         load_arm(path)
 
 

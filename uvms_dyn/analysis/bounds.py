@@ -33,6 +33,7 @@ from uvms_control import preset_params
 from uvms_dyn.analysis import fits
 from uvms_dyn.analysis.uncertainty import GROUPS, TERM_NAMES, TERMS, Decomposition, decompose
 from uvms_dyn.errors import ControllerError, InputError, RunRecordError
+from uvms_dyn.experiment.controller_spec import resolve_controller
 from uvms_dyn.experiment.record import jsonable
 
 DEFAULT_ORDERS = tuple(range(1, 13))
@@ -279,6 +280,8 @@ def controller_basis(record: Any) -> tuple[int, float] | None:
     preset = str(record.provenance.get("preset", "")) if record.provenance else ""
     options = record.scenario.get("controllers", {}).get("options", {}).get(record.controller, {})
     try:
+        # a user's controller: import the module the run named (-c package.module:NAME)
+        resolve_controller(str((record.provenance or {}).get("controller", record.controller)))
         if preset and preset != "custom":
             params = preset_params(record.controller, preset)
         else:

@@ -303,6 +303,8 @@ def _check_tree(
     reader: UrdfReader, root: Any, links: dict[str, Any], parents: dict[str, Any]
 ) -> None:
     """One root link, and every link reached from it (no loop of joints)."""
+    if not links:
+        raise reader.fail(root, "the robot has no <link> elements")
     roots = [name for name in links if name not in parents]
     if len(roots) != 1:
         found = "no root link (the joints form a loop)" if not roots else f"root links {roots}"
