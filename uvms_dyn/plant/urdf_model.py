@@ -1,13 +1,14 @@
 """The standard part of a URDF: checked, normalised, then built into Pinocchio's models.
 
-:func:`read_urdf` does three things before Pinocchio (through urdfdom) sees the file:
+:func:`~uvms_dyn.plant.urdf.load_arm` reads the file (:func:`parse_xml`, with a
+:class:`UrdfReader` for the file:line messages) and calls three steps in turn:
 
-1. **Check** every number and name urdfdom would read (origins, inertials, geometry,
+1. **Check** (:func:`check_standard`) every number and name urdfdom would read (origins, inertials, geometry,
    axes, limits, ...), so that a bad value is a :class:`~uvms_dyn.errors.ModelError`
    naming the file, line, element and value. (urdfdom itself prints ``Error:`` lines on
    the process's stderr and drops the element: an unparsable ``<box size="abc">``
    would silently lose a collision body.)
-2. **Normalise** what a careful user would accept, each with a
+2. **Normalise** (:func:`normalise`) what a careful user would accept, each with a
    :class:`~uvms_dyn.errors.UvmsWarning` where it changes the meaning:
 
    * ``continuous`` joints become revolute joints without limits (±inf). The plant
@@ -24,9 +25,9 @@
    * ``mimic`` joints move independently (each one is actuated), with a warning.
    * mesh file names are resolved (``package://`` in the package folders, relative ones
      from the URDF's folder); a mesh file that does not exist is left out, with a warning.
-3. **Build** the models with Pinocchio from the normalised text, with the process's
-   stderr captured: anything urdfdom reports as an error becomes the reason of one
-   one-line ModelError.
+3. **Build** (:func:`build_models`) the models with Pinocchio from the normalised text, with
+   the process's stderr captured: anything urdfdom reports as an error becomes the reason
+   of one one-line ModelError.
 
 Inertias (:func:`link_masses`): an inertia no rigid body can have (a principal moment
 below zero, moments breaking the triangle inequality I1 + I2 ≥ I3, or a non-zero
