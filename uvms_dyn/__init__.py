@@ -35,6 +35,7 @@ from uvms_dyn.errors import (
     SimulationInterrupted,
     SimulationStopped,
     UvmsError,
+    UvmsWarning,
     ViewerError,
 )
 
@@ -75,6 +76,7 @@ __all__ = [
     "SimulationInterrupted",
     "SimulationStopped",
     "UvmsError",
+    "UvmsWarning",
     "ViewerError",
     "Water",
     "analyse",

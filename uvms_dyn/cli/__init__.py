@@ -8,11 +8,13 @@ error bound against the true H (:mod:`.bounds`); ``uvms view`` replays a run or 
 scenario live in the browser (:mod:`.view`); ``uvms campaign FILE`` runs a Monte Carlo
 study or sweep on Dask with paired statistics (:mod:`.campaign`). Each module adds its sub-parser
 (``add_parser``) and runs it (``execute``); options shared by several are in
-:mod:`.common`. Every sub-command turns a :class:`~uvms_dyn.errors.UvmsError` (and a
-bad argument, and memory that runs out) into a one-line message on stderr and exit
-status 2, and Ctrl-C, wherever it comes, into one line and exit status 130; anything
-else is a bug and keeps its traceback. Ctrl-C works even when the parent process
-ignores SIGINT: :func:`main` restores Python's handler first.
+:mod:`.common`. ``uvms check URDF`` runs the dynamics identities on any arm (:mod:`.check`).
+Every sub-command turns a :class:`~uvms_dyn.errors.UvmsError` (and a bad argument, and memory
+that runs out) into a one-line message on stderr and exit status 2, prints each
+:class:`~uvms_dyn.errors.UvmsWarning` as one line ``uvms: warning: …``, and turns Ctrl-C,
+wherever it comes, into one line and exit status 130; anything else is a bug and keeps its
+traceback. Ctrl-C works even when the parent process ignores SIGINT: :func:`main` restores
+Python's handler first.
 """
 
 from __future__ import annotations
@@ -20,13 +22,14 @@ from __future__ import annotations
 import argparse
 import signal
 import sys
+import warnings
 from collections.abc import Sequence
-from typing import NoReturn
+from typing import Any, NoReturn
 
-from uvms_dyn.cli import bounds, campaign, model, reproduce, run, view
-from uvms_dyn.errors import CampaignInterrupted, SimulationInterrupted, UvmsError
+from uvms_dyn.cli import bounds, campaign, check, model, reproduce, run, view
+from uvms_dyn.errors import CampaignInterrupted, SimulationInterrupted, UvmsError, UvmsWarning
 
-COMMANDS = (model, run, reproduce, bounds, campaign, view)
+COMMANDS = (model, check, run, reproduce, bounds, campaign, view)
 """The sub-command modules, in the order ``uvms --help`` lists them."""
 INTERRUPTED = 130
 """Exit status after Ctrl-C (128 + SIGINT)."""
@@ -48,10 +51,24 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line_warnings(previous: Any) -> Any:
+    """A ``warnings.showwarning`` that prints a UvmsWarning as one line, others as ``previous``."""
+
+    def show(message: Any, category: type[Warning], *args: Any, **kwargs: Any) -> None:
+        if issubclass(category, UvmsWarning):
+            print(f"uvms: warning: {message}", file=sys.stderr)
+        else:
+            previous(message, category, *args, **kwargs)
+
+    return show
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``uvms`` command; return its exit status."""
     signal.signal(signal.SIGINT, signal.default_int_handler)
     name = "uvms"
+    previous = warnings.showwarning
+    warnings.showwarning = _one_line_warnings(previous)
     try:
         args = build_parser().parse_args(argv)
         name = f"uvms {args.command}"
@@ -69,3 +86,5 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"{name}: interrupted (Ctrl-C)", file=sys.stderr)
         return INTERRUPTED
+    finally:
+        warnings.showwarning = previous

@@ -264,7 +264,9 @@ def simulate(
 
     Args:
         scenario: The experiment (duration, steps, seed, ... all from here).
-        controller: Controller name (``uvms_control.controller_names()``).
+        controller: Controller name (``uvms_control.controller_names()``), ``NAME@PRESET``
+            or a user's ``package.module:NAME[@PRESET]``
+            (:mod:`uvms_dyn.experiment.controller_spec`).
         preset: Overrides the scenario's preset for this controller.
         observer: Called at every controller sample with (t [s], q [rad] shape (nv,),
             q_des [rad] shape (nv,)) (live views).
@@ -313,7 +315,7 @@ def simulate(
     simulation = scenario.simulation
     origin = {
         **provenance(simulation.seed, command),
-        "controller": controller,
+        "controller": controller,  # as requested: [package.module:]NAME[@PRESET]
         "preset": preset_name(ctrl),
         "arm": str(scenario.arm.urdf),
     }
@@ -365,7 +367,8 @@ def simulate(
         failure = f"stopped by Ctrl-C at t = {kept:.3f} s; {run.count} samples kept"
     finally:
         bar.close()
-    record = _finish(scenario, controller, run, failure, origin, interrupted)
+    registry_name = getattr(ctrl, "name", controller)  # NAME of [package.module:]NAME[@PRESET]
+    record = _finish(scenario, registry_name, run, failure, origin, interrupted)
     if record.status.startswith("interrupted"):
         interrupted, failure = True, record.status.removeprefix("interrupted: ")
     if interrupted:
