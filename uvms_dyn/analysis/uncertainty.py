@@ -277,7 +277,7 @@ def _dynamics_rows(
     still = (
         plant
         if still_water
-        else Plant(plant.arm, dataclasses.replace(plant.water, current=ConstantCurrent()))
+        else plant.with_water(dataclasses.replace(plant.water, current=ConstantCurrent()))
     )
     rows = {term.name: np.empty((count, n)) for term in TERMS if term.group != "actuator"}
     qdd_c = plant.arm.angle_map(columns).rate_to_joint(arrays["eta_ddot"])

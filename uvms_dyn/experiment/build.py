@@ -1,7 +1,8 @@
 """Building a run from a scenario: its plant, and a controller wired to it.
 
-:func:`build_plant` assembles the arm, the water with its current and the actuators
-with the scenario's overrides; :func:`make_controller_for` builds a controller with
+:func:`build_plant` assembles the arm with the scenario's hydrodynamic coefficients and
+payload, the water with its current and the actuators with the scenario's overrides;
+:func:`make_controller_for` builds a controller with
 the scenario's preset and parameters and hands the context arguments a controller
 asks for (the oracle's model, the actuator gains λ and valve deadbands U₀ of the
 controlled joints). :func:`preset_name` names the preset a controller's parameters
@@ -23,23 +24,25 @@ from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
 
 
 def build_plant(scenario: Scenario) -> ActuatedPlant:
-    """The scenario's plant: arm, water, current and actuators (with their overrides).
+    """The scenario's plant: arm (hydrodynamic coefficients, payload), water, current, actuators.
 
     Raises:
-        ScenarioError: the actuator or current parameters are rejected by the plant.
+        ScenarioError: the actuator, hydrodynamic, payload or current parameters are
+            rejected by the plant.
     """
     arm = scenario.arm.model
     water = scenario.water
     try:
         current = water.current.build()
         fluid = arm.water.replace(density=water.density, gravity=water.gravity, current=current)
-        overrides = {joint: scenario.actuator.overrides for joint in arm.joint_names}
+        overrides = scenario.actuator.joint_overrides(arm.joint_names)
         bank = ActuatorBank(
             arm, scenario.simulation.plant_step, scenario.actuator.model, overrides
         )
+        plant = Plant(arm, fluid, scenario.hydro.applied(arm), scenario.payload.build())
     except InputError as exc:
         raise ScenarioError(f"{scenario.path}: {exc}") from None
-    return ActuatedPlant(Plant(arm, fluid), bank)
+    return ActuatedPlant(plant, bank)
 
 
 def make_controller_for(

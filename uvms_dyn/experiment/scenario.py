@@ -3,8 +3,9 @@
 A scenario names everything a run uses, one TOML table per section: ``[arm]`` (the URDF
 and the joints the controller drives), ``[hold]`` (how the other joints are held),
 ``[reference]`` (a step or the sinusoid of eq. 32, by ``kind``), ``[simulation]`` (duration,
-plant step, controller period, seed, divergence limits), ``[actuator]``, ``[water]`` with
-its ``[water.current]``, ``[sensor]``, ``[metrics]`` (the metric windows) and
+plant step, controller period, seed, divergence limits), ``[actuator]`` (with
+``[actuator.<joint>]``), ``[water]`` with its ``[water.current]``, ``[hydro]`` (with
+``[hydro.<link>]``), ``[payload]``, ``[sensor]``, ``[metrics]`` (the metric windows) and
 ``[controllers]`` (names, presets, parameters). Angles are paper degrees in the paper's joint
 order; times are seconds. See ``scenarios/paper_step1.toml`` for a commented example of
 every key.
@@ -40,7 +41,9 @@ from uvms_dyn.experiment.sections import (
     ActuatorSection,
     ArmSection,
     HoldSection,
+    HydroSection,
     MetricsSection,
+    PayloadSection,
     SensorSection,
     SimulationSection,
     WaterSection,
@@ -157,8 +160,10 @@ class Scenario(Section):
         hold: How the other joints are held.
         reference: :class:`StepReference` or :class:`SineReference`.
         simulation: Duration, steps, seed, divergence limits.
-        actuator: The actuator model and parameters set for every joint.
+        actuator: The actuator model, parameters for every joint and per joint.
         water: Density, gravity and current.
+        hydro: Hydrodynamic coefficients for every link and per link.
+        payload: A payload held at the claw (none by default).
         sensor: Noise and quantisation of the measurements.
         metrics: The metric windows.
         controllers: The scenario's controllers.
@@ -177,6 +182,8 @@ class Scenario(Section):
     simulation: SimulationSection = section(SimulationSection, doc="time, steps, seed")
     actuator: ActuatorSection = section(ActuatorSection, doc="the actuators of every joint")
     water: WaterSection = section(WaterSection, doc="the fluid and its current")
+    hydro: HydroSection = section(HydroSection, doc="hydrodynamic coefficients of the links")
+    payload: PayloadSection = section(PayloadSection, doc="a payload held at the claw")
     sensor: SensorSection = section(SensorSection, doc="measurement noise (off by default)")
     metrics: MetricsSection = section(MetricsSection, doc="the metric windows")
     controllers: ControllersSection = section(ControllersSection, doc="the controllers")

@@ -1,7 +1,8 @@
 """The sections of a scenario that describe the plant side of a run, one per TOML table.
 
-``[arm]`` (:class:`ArmSection`), ``[hold]``, ``[simulation]``, ``[actuator]``, ``[water]``
-with ``[water.current]``, ``[sensor]`` and ``[metrics]``: frozen dataclasses whose fields
+``[arm]`` (:class:`ArmSection`), ``[hold]``, ``[simulation]``, ``[actuator]`` (with a
+table per joint), ``[water]`` with ``[water.current]``, ``[hydro]`` (with a table per link),
+``[payload]``, ``[sensor]`` and ``[metrics]``: frozen dataclasses whose fields
 declare their keys (:mod:`uvms_dyn.experiment.schema`), so that one declaration reads, checks
 and writes each key. The reference sections are in :mod:`uvms_dyn.experiment.reference`, the
 controllers and the scenario itself in :mod:`uvms_dyn.experiment.scenario`. A reader sees
@@ -11,10 +12,13 @@ current's default seed and the metric window the simulation.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import dataclasses
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from uvms_dyn import assets
 from uvms_dyn.errors import InputError, ModelError, did_you_mean
@@ -28,6 +32,7 @@ from uvms_dyn.experiment.schema import (
     keys,
     names,
     number,
+    numbers,
     optional_number,
     section,
     text,
@@ -35,6 +40,8 @@ from uvms_dyn.experiment.schema import (
 from uvms_dyn.experiment.tomlio import Table
 from uvms_dyn.plant.actuator import ACTUATOR_MODELS
 from uvms_dyn.plant.arm import ArmModel
+from uvms_dyn.plant.hydro import LinkHydro, override_link
+from uvms_dyn.plant.payload import Payload, body_links, default_link
 from uvms_dyn.plant.urdf import load_arm
 from uvms_dyn.plant.water import CURRENT_MODELS, CurrentModel, make_current
 
@@ -211,19 +218,100 @@ class SimulationSection(Section):
             )
 
 
+# --------------------------------------------------------------------------- per-name tables
+
+
+def _per_name(cls: type[Section], valid: Callable[[Context], Sequence[str]]) -> Callable[..., Any]:
+    """A reader of the sub-tables of a section named by ``valid(context)`` (joints, links).
+
+    Each sub-table present is read as a ``cls`` section; the other names are made known so
+    that a misspelt one is met by the nearest valid name.
+    """
+
+    def read(
+        table: Table, name: str, context: Context, values: Mapping[str, Any]
+    ) -> dict[str, Section]:
+        names = list(valid(context))
+        found = {
+            key: cls.from_table(table.table(key), context) for key in names if key in table.data
+        }
+        table.known.extend(key for key in names if key not in found)
+        return found
+
+    return read
+
+
+def _write_per_name(tables: Mapping[str, Section]) -> dict[str, Any]:
+    written = {name: section.to_table() for name, section in tables.items()}
+    return {name: table for name, table in written.items() if table}
+
+
+def _set_values(section: Section) -> dict[str, float]:
+    """The optional numbers a section sets (name → value)."""
+    return {
+        name: getattr(section, name)
+        for name, key in keys(type(section))
+        if key.kind == "optional_number" and getattr(section, name) is not None
+    }
+
+
 # --------------------------------------------------------------------------- [actuator]
 
 
 @dataclass(frozen=True, eq=False, kw_only=True)
-class ActuatorSection(Section):
-    """``[actuator]``: the actuator model of every joint, and parameters set for all of them.
+class JointActuatorSection(Section):
+    """``[actuator.<joint>]``: actuator parameters of one joint, each absent for the URDF's.
+
+    ``[actuator]`` itself holds the same keys for every joint; a joint's own table wins.
+    Units as :class:`~uvms_dyn.plant.actuator.ActuatorParams` (rad for a revolute joint).
+    """
+
+    dead_time: float | None = optional_number(
+        doc="dead time T_d", unit="s", minimum=0.0, strict=False
+    )
+    spool_time_constant: float | None = optional_number(
+        doc="spool time constant T_s (the lag of the lag model)", unit="s", minimum=0.0,
+        strict=False,
+    )
+    deadband: float | None = optional_number(
+        doc="valve deadband U0, below voltage_max", unit="V", minimum=0.0, strict=False
+    )
+    voltage_max: float | None = optional_number(
+        doc="saturation voltage U_max", unit="V", minimum=0.0
+    )
+    no_load_speed: float | None = optional_number(
+        doc="K_v: joint speed at full spool and no load", unit="rad/s", minimum=0.0
+    )
+    pressure_gain: float | None = optional_number(
+        doc="B_h: torque per unit speed error", unit="N m s/rad", minimum=0.0
+    )
+    torque_max: float | None = optional_number(doc="torque clip", unit="N m", minimum=0.0)
+    viscous: float | None = optional_number(
+        doc="viscous joint friction", unit="N m s/rad", minimum=0.0, strict=False
+    )
+    coulomb: float | None = optional_number(
+        doc="Coulomb joint friction", unit="N m", minimum=0.0, strict=False
+    )
+    velocity_scale: float | None = optional_number(
+        doc="speed over which the Coulomb friction is smoothed (tanh)", unit="rad/s", minimum=0.0
+    )
+
+
+def _joint_names(context: Context) -> tuple[str, ...]:
+    return context["arm"].model.joint_names
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class ActuatorSection(JointActuatorSection):
+    """``[actuator]``: the actuator model, parameters for every joint, and tables per joint.
 
     Attributes:
-        model: One of ``uvms_dyn.plant.actuator.ACTUATOR_MODELS`` (default: the URDF's).
-        dead_time: Dead time [s] of every joint, or None for the URDF's.
-        spool_time_constant: Spool (or lag) time constant [s], or None.
-        deadband: Valve deadband U₀ [V], or None.
-        voltage_max: Saturation ±U_max [V], or None.
+        model: One of ``uvms_dyn.plant.actuator.ACTUATOR_MODELS`` (default: the URDF's),
+            for every joint.
+        joints: Joint name → its own parameters (``[actuator.<joint>]``), which win over
+            the ones of every joint; only the joints that have a table.
+
+    The parameters of :class:`JointActuatorSection` here set every joint.
     """
 
     model: str = text(
@@ -231,27 +319,150 @@ class ActuatorSection(Section):
         doc="actuator model: valve (dead time, deadband, spool lag), lag or ideal",
         choices=ACTUATOR_MODELS,
     )
-    dead_time: float | None = optional_number(
-        doc="dead time of every joint; absent: the URDF's", unit="s", minimum=0.0, strict=False
-    )
-    spool_time_constant: float | None = optional_number(
-        doc="spool time constant of every joint", unit="s", minimum=0.0, strict=False
-    )
-    deadband: float | None = optional_number(
-        doc="valve deadband of every joint", unit="V", minimum=0.0, strict=False
-    )
-    voltage_max: float | None = optional_number(
-        doc="saturation voltage of every joint", unit="V", minimum=0.0
+    joints: Mapping[str, JointActuatorSection] = custom(
+        _per_name(JointActuatorSection, _joint_names), _write_per_name, inline=True,
+        doc="[actuator.<joint>]: the keys above for one joint; win over the ones of every joint",
     )
 
-    @property
-    def overrides(self) -> dict[str, float]:
-        """Actuator parameter → value for every joint, of the parameters set here."""
-        return {
-            name: getattr(self, name)
-            for name, key in keys(type(self))
-            if key.kind == "optional_number" and getattr(self, name) is not None
-        }
+    def overrides_for(self, joint: str) -> dict[str, float]:
+        """Actuator parameter → value of joint ``joint``: its own table over every joint's."""
+        own = self.joints.get(joint)
+        return {**_set_values(self), **(_set_values(own) if own is not None else {})}
+
+    def joint_overrides(self, joints: Sequence[str]) -> dict[str, dict[str, float]]:
+        """:meth:`overrides_for` of each joint (the overrides of ``ActuatorBank``)."""
+        return {joint: self.overrides_for(joint) for joint in joints}
+
+    def value(self, arm: ArmModel, joint: str, param: str) -> float:
+        """The parameter ``param`` of joint ``joint``: set here, else the URDF's."""
+        default = getattr(arm.joints[arm.joint_index(joint)].actuator, param)
+        return float(self.overrides_for(joint).get(param, default))
+
+    def check(self, table: Table, context: Context) -> None:
+        """Every joint's resolved parameters are valid (a deadband below U_max, ...)."""
+        for joint in context["arm"].model.joints:
+            changes = self.overrides_for(joint.name)
+            try:
+                dataclasses.replace(joint.actuator, model=self.model, **changes)
+            except InputError as exc:
+                # the key of the first parameter the message names (else of the first set)
+                named = [name for name in changes if f"{name}=" in str(exc)] or list(changes)
+                own = self.joints.get(joint.name)
+                param = named[0]
+                key = (
+                    table.key(f"{joint.name}.{param}")
+                    if own is not None and getattr(own, param) is not None
+                    else table.key(param)
+                )
+                message = f"joint {joint.name!r}: {exc}"
+                raise table.error(key, changes[param], message) from None
+
+
+# --------------------------------------------------------------------------- [hydro]
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class LinkHydroSection(Section):
+    """``[hydro.<link>]``: hydrodynamic coefficients of one link, each absent for the URDF's.
+
+    ``[hydro]`` itself holds the same keys for every link; a link's own table wins
+    (:func:`uvms_dyn.plant.hydro.override_link` applies them).
+    """
+
+    added_mass_scale: float | None = optional_number(
+        doc="factor on the link's added-mass matrix M_A; absent: 1", minimum=0.0, strict=False
+    )
+    cd_normal: float | None = optional_number(
+        doc="cross-flow drag coefficient C_Dn (on the projected area 2rL)", minimum=0.0,
+        strict=False,
+    )
+    cd_axial: float | None = optional_number(
+        doc="axial drag coefficient C_Dax (on the end area pi r^2)", minimum=0.0, strict=False
+    )
+    volume: float | None = optional_number(
+        doc="displaced volume of the buoyancy", unit="m^3", minimum=0.0, strict=False
+    )
+
+
+def _link_names(context: Context) -> tuple[str, ...]:
+    return tuple(link.link for link in context["arm"].model.links)
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class HydroSection(LinkHydroSection):
+    """``[hydro]``: hydrodynamic coefficients for every link, and tables per link.
+
+    Attributes:
+        links: Link name → its own coefficients (``[hydro.<link>]``), which win over the
+            ones of every link; only the links that have a table.
+
+    The coefficients of :class:`LinkHydroSection` here set every hydrodynamic link.
+    """
+
+    links: Mapping[str, LinkHydroSection] = custom(
+        _per_name(LinkHydroSection, _link_names), _write_per_name, inline=True,
+        doc="[hydro.<link>]: the keys above for one link; win over the ones of every link",
+    )
+
+    def overrides_for(self, link: str) -> dict[str, float]:
+        """Coefficient → value of link ``link``: its own table over every link's."""
+        own = self.links.get(link)
+        return {**_set_values(self), **(_set_values(own) if own is not None else {})}
+
+    def applied(self, arm: ArmModel) -> tuple[LinkHydro, ...]:
+        """The arm's hydrodynamic links with these coefficients (``Plant(links=...)``)."""
+        return tuple(override_link(link, self.overrides_for(link.link)) for link in arm.links)
+
+    def value(self, arm: ArmModel, link: str, param: str) -> float:
+        """The coefficient ``param`` of link ``link``: set here, else the URDF's (scale 1)."""
+        declared = next(entry for entry in arm.links if entry.link == link)
+        default = 1.0 if param == "added_mass_scale" else getattr(declared, param)
+        return float(self.overrides_for(link).get(param, default))
+
+
+# --------------------------------------------------------------------------- [payload]
+
+
+def _default_payload_link(context: Context, values: Mapping[str, Any]) -> str:
+    return default_link(context["arm"].model.model)
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class PayloadSection(Section):
+    """``[payload]``: a point mass with its buoyancy held by a link (the claw); none by default.
+
+    Attributes:
+        mass: Its mass [kg] (0: none).
+        volume: Its displaced volume [m³] (0: none); the buoyancy acts at the same point.
+        offset: Its position in the frame of ``link`` [m], shape (3,).
+        link: The link that holds it (default: the child link of the arm's last joint).
+    """
+
+    mass: float = number(0.0, doc="mass of the payload", unit="kg", minimum=0.0, strict=False)
+    volume: float = number(
+        0.0, doc="displaced volume of the payload", unit="m^3", minimum=0.0, strict=False
+    )
+    offset: np.ndarray = numbers(
+        lambda context, values: [0.0, 0.0, 0.0], size=3, unit="m",
+        doc="position of the payload in the frame of link; default: its origin",
+    )
+    link: str = text(
+        _default_payload_link, doc="the link that holds it; default: the last joint's link"
+    )
+
+    def build(self) -> Payload | None:
+        """The plant's payload, or None for no mass and no volume."""
+        if self.mass == 0.0 and self.volume == 0.0:
+            return None
+        return Payload(self.mass, self.volume, self.offset, self.link)
+
+    def check(self, table: Table, context: Context) -> None:
+        """The link is a moving link of the arm."""
+        valid = body_links(context["arm"].model.model)
+        if self.link not in valid:
+            hint = did_you_mean(self.link, valid)
+            message = f"not a moving link of the arm{hint}; links: {valid}"
+            raise table.error(table.key("link"), self.link, message)
 
 
 # --------------------------------------------------------------------------- [water]

@@ -18,6 +18,8 @@ their rigid mass). M_RB, C_RB q̇ + g and g come from Pinocchio (``crba``,
 ``nonLinearEffects``, ``computeGeneralizedGravity``); the link kinematics, the
 hydrodynamic terms and the Cholesky solve run in one compiled kernel
 (:mod:`uvms_dyn.plant.kernels`). Any tree of 1-DOF revolute/prismatic joints works.
+A payload (:mod:`uvms_dyn.plant.payload`) enters as data: its point mass in the rigid
+body of the link that holds it, its buoyancy as one more hydrodynamic link.
 
 Public methods validate their arguments (:class:`~uvms_dyn.errors.InputError`
 naming the argument); :meth:`Plant.acceleration` and
@@ -27,6 +29,7 @@ naming the argument); :meth:`Plant.acceleration` and
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -37,10 +40,11 @@ from uvms_dyn import validate
 from uvms_dyn.errors import InputError, ModelError
 from uvms_dyn.plant.actuator import ActuatorBank
 from uvms_dyn.plant.arm import ArmModel
-from uvms_dyn.plant.hydro import link_table
+from uvms_dyn.plant.hydro import LinkHydro, link_table
 from uvms_dyn.plant.kernels import dynamics as dynamics_kernels
 from uvms_dyn.plant.kernels import hydro as hydro_kernels
 from uvms_dyn.plant.kernels import kinematics
+from uvms_dyn.plant.payload import Payload, payload_body
 from uvms_dyn.plant.water import Water
 
 
@@ -187,26 +191,46 @@ class Plant:
     Args:
         arm: The arm (its Pinocchio model is copied, never modified).
         water: Density, gravity and current; default ``arm.water``.
+        links: The arm's hydrodynamic links to use instead of ``arm.links`` (the same links
+            with other coefficients, e.g. :func:`~uvms_dyn.plant.hydro.override_link`).
+        payload: A payload held by the arm (:mod:`uvms_dyn.plant.payload`), or None.
 
     Attributes:
         arm: The arm.
         water: The water.
+        payload: The payload, or None.
         nv: Number of joints.
-        model: Pinocchio model with gravity −g ẑ (a copy of ``arm.model``).
+        links: Every hydrodynamic link of the plant: the arm's (``links`` or ``arm.links``),
+            then the payload's buoyancy link when there is a payload.
+        model: Pinocchio model with gravity −g ẑ (a copy of ``arm.model``, with the
+            payload's point mass added to the body that holds it).
         data: Pinocchio data used by every call (a plant is not thread-safe).
     """
 
-    def __init__(self, arm: ArmModel, water: Water | None = None):
+    def __init__(
+        self,
+        arm: ArmModel,
+        water: Water | None = None,
+        links: Sequence[LinkHydro] | None = None,
+        payload: Payload | None = None,
+    ):
         self.arm = arm
         self.water = arm.water if water is None else water
+        self.payload = payload
         self.nv = arm.nv
+        self._arm_links = tuple(arm.links if links is None else links)
         self.model = pin.Model(arm.model)
         self.model.gravity = pin.Motion(np.array([0.0, 0.0, -self.water.gravity, 0.0, 0.0, 0.0]))
+        self.links = self._arm_links
+        if payload is not None:
+            body = payload_body(self.model, payload)
+            self.model.appendBodyToJoint(body.joint_id, body.inertia, pin.SE3.Identity())
+            self.links = (*self.links, body.buoyancy)
         self.data = self.model.createData()
         self._chain, self._tree = chain_layout(self.model)
         density = arm.water.density
         scale = self.water.density / density if density > 0.0 else 1.0
-        self._links = link_table(arm.links, self.water.density, self.water.gravity, scale)
+        self._links = link_table(self.links, self.water.density, self.water.gravity, scale)
         self._zeros = np.zeros(self.nv)
         # data.M and data.nle are numpy views of Pinocchio's storage, updated in place by
         # crba / nonLinearEffects: taken once, they save two conversions per evaluation.
@@ -215,6 +239,10 @@ class Plant:
         links = self._links
         self._constants = (self._chain, self._tree, links.ints, links.values, links.strips)
         self._check_kinematics()
+
+    def with_water(self, water: Water) -> Plant:
+        """The same plant (links, payload) in other water."""
+        return Plant(self.arm, water, self._arm_links, self.payload)
 
     def _check_kinematics(self) -> None:
         """Compare the kernel's joint poses with Pinocchio's at a fixed configuration."""
@@ -327,7 +355,7 @@ class Plant:
         return terms.mass @ qdd + terms.bias
 
     def link_wrenches(self, q: ArrayLike, v: ArrayLike, t: float = 0.0) -> LinkWrenches:
-        """Relative twist and hydrodynamic wrenches of every link in ``arm.links`` order."""
+        """Relative twist and hydrodynamic wrenches of every link in :attr:`links` order."""
         q, v = self._vector("q", q), self._vector("v", v)
         *_, nu_r, w_added, w_drag, w_buoyancy = self._hydro(q, v, self._current(t))
         return LinkWrenches(nu_r, -w_added, w_drag, w_buoyancy)
@@ -340,9 +368,9 @@ class Plant:
         pin.forwardKinematics(self.model, self.data, q)
         heights = [
             self.data.oMi[link.joint_id].act(np.asarray(link.center_of_buoyancy))[2]
-            for link in self.arm.links
+            for link in self.links
         ]
-        volumes = np.array([link.volume for link in self.arm.links])
+        volumes = np.array([link.volume for link in self.links])
         potential_buoyancy = (
             -self.water.density * self.water.gravity * float(np.dot(volumes, heights))
         )

@@ -18,17 +18,22 @@ water (v_c the world current) and â_r = J̇q̇ + [ω × Rᵀv_c; 0]:
 * buoyancy w_B: ρgV along world +z at the centre of buoyancy.
 
 This module holds the per-link parameters (:class:`LinkHydro`), their default
-drag coefficients, the formulas of the coefficients, and packs them once per
-plant (:func:`link_table`); the per-evaluation arithmetic runs compiled in
+drag coefficients, the formulas of the coefficients, the overrides a scenario may
+apply to a link (:func:`override_link`, :data:`HYDRO_PARAMETERS`), and packs them
+once per plant (:func:`link_table`); the per-evaluation arithmetic runs compiled in
 :mod:`uvms_dyn.plant.kernels`. It imports nothing else of the plant.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
+from uvms_dyn.errors import InputError
 
 #: Default number of drag strips along a link's axis.
 DRAG_STRIPS = 12
@@ -91,6 +96,44 @@ class LinkHydro:
     linear_damping: np.ndarray
     link_mass: float
     source: str = "urdf"
+
+
+HYDRO_PARAMETERS = ("added_mass_scale", "cd_normal", "cd_axial", "volume")
+"""The per-link parameters a scenario may override (:func:`override_link`)."""
+
+
+def override_link(link: LinkHydro, changes: Mapping[str, float]) -> LinkHydro:
+    """The link with some of :data:`HYDRO_PARAMETERS` changed (a new object).
+
+    ``added_mass_scale`` multiplies the added-mass matrix M_A (the linear damping is left
+    as it is); ``cd_normal``, ``cd_axial`` and ``volume`` replace the link's values.
+
+    Args:
+        link: The link as declared.
+        changes: Parameter name → value, each a finite number >= 0.
+
+    Raises:
+        InputError: an unknown parameter name (the message lists the valid ones) or a value
+            that is not a finite number >= 0 (the message names the link and parameter).
+    """
+    unknown = sorted(set(changes) - set(HYDRO_PARAMETERS))
+    if unknown:
+        raise InputError(
+            f"link {link.link!r}: unknown hydrodynamic parameter(s) {unknown}; "
+            f"valid: {list(HYDRO_PARAMETERS)}"
+        )
+    for name, value in changes.items():
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, int | float)
+            or not math.isfinite(value)
+            or value < 0.0
+        ):
+            raise InputError(f"link {link.link!r}: {name}={value!r}, expected a finite number >= 0")
+    replaced = {name: float(v) for name, v in changes.items() if name != "added_mass_scale"}
+    if "added_mass_scale" in changes:
+        replaced["added_mass"] = float(changes["added_mass_scale"]) * np.asarray(link.added_mass)
+    return dataclasses.replace(link, **replaced)
 
 
 def cross_flow_coefficient(density: float, cd_normal: float, radius: float) -> float:
