@@ -32,7 +32,7 @@ PAYLOAD_LINK = "payload"
 """The name of the payload's buoyancy link in the plant's link list."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Payload:
     """A point mass with its buoyancy, rigidly held by one link.
 
@@ -111,9 +111,7 @@ def default_link(model: pin.Model) -> str:
 
 def body_links(model: pin.Model) -> list[str]:
     """Every link (body frame) of the model that moves with a joint, in frame order."""
-    return [
-        str(f.name) for f in model.frames if f.type == pin.FrameType.BODY and f.parentJoint > 0
-    ]
+    return [str(f.name) for f in model.frames if f.type == pin.FrameType.BODY and f.parentJoint > 0]
 
 
 def _frame(model: pin.Model, link: str) -> _Frame:
