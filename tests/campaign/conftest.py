@@ -29,7 +29,7 @@ controllers = ["asmc_pid_fat@sim", "pid"]
 samples = 4
 seed = 3
 [perturb]
-"actuator.deadband" = { relative = 0.2, shared = true }
+"actuator.deadband" = { relative = 0.2 }
 "sensor.noise" = { uniform = [0.0, 0.05] }
 "water.current.velocity" = { normal = [[0.1, 0.0, 0.0], [0.05, 0.05, 0.0]] }
 """

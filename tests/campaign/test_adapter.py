@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from uvms_dyn.campaign.adapter import RunRequest, nominal_value, simulate_run
+from uvms_dyn.campaign.adapter import RunRequest, nominal_value, simulate_run, targets
 from uvms_dyn.campaign.evaluation import RunTask, evaluate_run, metric_columns, metric_name
 from uvms_dyn.experiment.scenario import load_scenario
 
@@ -54,6 +54,26 @@ def test_metric_names_and_columns():
 def test_nominal_values_come_from_the_scenario_or_the_arm():
     scenario = load_scenario("paper_sine")
     assert nominal_value(scenario, "sensor.noise") == 0.0
-    assert nominal_value(scenario, "actuator.deadband") == 3.0  # every joint's URDF value
+    assert nominal_value(scenario, "actuator.deadband") == [3.0] * 5  # each joint's URDF value
+    gains = nominal_value(scenario, "actuator.pressure_gain")
+    assert gains == [j.actuator.pressure_gain for j in scenario.arm.model.joints]
+    assert nominal_value(scenario, "actuator.elbow.pressure_gain") == gains[2]
+    assert nominal_value(scenario, "hydro.added_mass_scale") == [1.0] * 5
+    volumes = [link.volume for link in scenario.arm.model.links]
+    assert nominal_value(scenario, "hydro.volume") == volumes
+    assert nominal_value(scenario, "hydro.forearm.volume") == volumes[2]
+    changed = load_scenario("paper_sine", ["actuator.deadband=2.0", "actuator.neck.deadband=4.0"])
+    assert nominal_value(changed, "actuator.deadband") == [4.0, 2.0, 2.0, 2.0, 2.0]
+    assert nominal_value(scenario, "payload.mass") == 0.0
     assert nominal_value(scenario, "reference.period") == scenario.reference.period
     assert nominal_value(scenario, "no.such.key") is None
+
+
+def test_keys_for_every_joint_or_link_stand_for_their_per_name_keys():
+    scenario = load_scenario("paper_step1")
+    assert targets(scenario, "actuator.no_load_speed") == tuple(
+        f"actuator.{j}.no_load_speed" for j in scenario.arm.model.joint_names
+    )
+    assert targets(scenario, "hydro.cd_axial")[1] == "hydro.upper_arm.cd_axial"
+    for key in ("actuator.model", "actuator.neck.deadband", "sensor.noise", "hydro.forearm.volume"):
+        assert targets(scenario, key) is None

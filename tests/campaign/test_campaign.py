@@ -31,8 +31,9 @@ from uvms_dyn.errors import CampaignError
 from uvms_dyn.experiment.record import load_run
 
 CONTROLLERS = ("asmc_pid_fat@sim", "pid")
+DEADBANDS = tuple(f"actuator.{j}.deadband" for j in ("neck", "shoulder", "elbow", "wrist", "claw"))
 DRAWN = (
-    "simulation.seed", "actuator.deadband", "sensor.noise",
+    "simulation.seed", *DEADBANDS, "sensor.noise",
     "water.current.velocity[0]", "water.current.velocity[1]", "water.current.velocity[2]",
 )  # fmt: skip
 
@@ -48,8 +49,9 @@ def test_local_cluster_campaign_end_to_end(reference):
         first, second = (r for r in rows if r["sample"] == sample)
         assert [first[c] for c in DRAWN] == [second[c] for c in DRAWN]
     assert len({r["simulation.seed"] for r in rows}) == 4
-    assert len({r["actuator.deadband"] for r in rows}) == 4
-    assert all(2.4 <= r["actuator.deadband"] <= 3.6 for r in rows)  # 3 V ± 20 %
+    assert len({r["actuator.neck.deadband"] for r in rows}) == 4
+    assert all(2.4 <= r[c] <= 3.6 for r in rows for c in DEADBANDS)  # 3 V ± 20 %, each joint
+    assert all(len({r[c] for c in DEADBANDS}) == 5 for r in rows)  # drawn apart per joint
     assert all(0.0 <= r["sensor.noise"] <= 0.05 for r in rows)
     assert all(r["water.current.velocity[2]"] == 0.0 for r in rows)  # standard deviation 0
     metrics = [c for c in rows[0] if c.startswith(("overshoot_", "steady_state_", "voltage_sd_"))]
@@ -273,3 +275,58 @@ def test_a_grid_sweep_end_to_end(external_cluster, tmp_path):
     figure = out / "figures" / f"paper_sine_asmc_pid_fat@sim_{key.replace('.', '_')}_sweep.png"
     assert figure.read_bytes()[:4] == b"\x89PNG"
     assert "## Sweep points" in (out / "report.md").read_text()
+
+
+STUDY = """
+name = "study"
+scenario = "paper_step1"
+duration = 1.0
+controllers = ["asmc_pid_fat@sim", "pid"]
+samples = 2
+seed = 6
+sweep_points = 3
+[perturb]
+"hydro.volume" = { relative = 0.3 }
+"actuator.elbow.no_load_speed" = { relative = 0.2 }
+"payload.mass" = { uniform = [0.0, 1.0] }
+[sweep]
+"controllers.options.asmc_pid_fat.omega" = { each = [0.1], lhs = [0.1, 0.4] }
+"controllers.options.asmc_pid_fat.m" = { each = [3], lhs = [3, 5], integer = true }
+[[claims]]
+source = "Table 2"
+scenario = "paper_step1"
+metrics = ["overshoot", "steady_state_error"]
+lower = "asmc_pid_fat@sim"
+than = "pid"
+paper = "table2"
+"""
+
+
+def test_one_at_a_time_and_latin_hypercube_with_claims_end_to_end(external_cluster, tmp_path):
+    path = tmp_path / "study.toml"
+    path.write_text(STUDY)
+    out = tmp_path / "study"
+    result = run_campaign(path, out, scheduler=external_cluster.address, progress=False)
+    # per sample: asmc_pid_fat at 6 points (nominal, 2 one at a time, 3 LHS), pid once
+    assert result.tally.total == 14 and result.tally.failed == 0
+    rows = read_table(out / "results.parquet")
+    assert [r["sweep_point"] for r in rows[:7]] == [0, 1, 2, 3, 4, 5, None]
+    m = "controllers.options.asmc_pid_fat.m"
+    assert rows[0][m] is None and rows[2][m] == 3 and all(3 <= r[m] <= 5 for r in rows[3:6])
+    assert {"hydro.neck_link.volume", "hydro.claw_link.volume", "payload.mass"} <= set(rows[0])
+    statistics = json.loads((out / "statistics.json").read_text())
+    sweep = [(c["a"], c["b"]) for c in statistics["comparisons"] if c["kind"] == "sweep"]
+    assert set(sweep) == {("asmc_pid_fat@sim #1", "asmc_pid_fat@sim #0"),
+                          ("asmc_pid_fat@sim #2", "asmc_pid_fat@sim #0")}  # fmt: skip
+    correlations = statistics["correlations"]
+    assert correlations and {c["key"] for c in correlations} <= {m, m.replace(".m", ".omega")}
+    assert all(c["n"] == 6 for c in correlations)  # 3 LHS points x 2 samples
+    (claim,) = statistics["claims"]
+    # the swept controller's nominal point stands for it; n = 2 shows nothing
+    assert [(r["verdict"], r["n"]) for r in claim["results"]] == [("not shown", 2)] * 8
+    report = (out / "report.md").read_text()
+    assert "## Claims of the paper" in report and "## Rank correlations" in report
+    assert "| 1 | each | 0.1 | – |" in report  # the sweep table
+    figures = {p.name for p in (out / "figures").iterdir()}
+    slug = "paper_step1_asmc_pid_fat@sim_controllers_options_asmc_pid_fat"
+    assert {f"{slug}_m_sweep.png", f"{slug}_m_lhs.png", f"{slug}_omega_lhs.png"} <= figures

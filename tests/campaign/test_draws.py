@@ -54,9 +54,11 @@ def test_shared_draws_one_variate_for_every_element():
 
 
 def test_grid_and_latin_hypercube_points():
-    grid = Sweep(("a", "b"), ((1, 2), (10, 20, 30)), None, 6)
+    grid = Sweep(("a", "b"), {}, {"a": (1, 2), "b": (10, 20, 30)}, {})
     assert sweep_points(grid, 0) == tuple({"a": a, "b": b} for a in (1, 2) for b in (10, 20, 30))
-    lhs = Sweep(("a", "b"), None, ((0.0, 1.0), (10.0, 20.0)), 8)
+    assert grid.designs() == ("grid",) * 6 and grid.kind == "grid"
+    lhs = Sweep(("a", "b"), {}, {}, {"a": (0.0, 1.0, False), "b": (10.0, 20.0, False)}, 8)
+    assert lhs.points == 8 and lhs.kind == "lhs"
     points = sweep_points(lhs, 4)
     assert points == sweep_points(lhs, 4) != sweep_points(lhs, 5)
     a = np.array([p["a"] for p in points])
@@ -64,6 +66,44 @@ def test_grid_and_latin_hypercube_points():
     # one point in each eighth of each range (Latin hypercube)
     assert sorted(np.floor(a * 8).astype(int)) == list(range(8))
     assert sorted(np.floor((b - 10.0) / 10.0 * 8).astype(int)) == list(range(8))
+
+
+def test_one_at_a_time_beside_a_latin_hypercube_with_an_integer_key():
+    sweep = Sweep(
+        ("w", "m"), {"w": (0.1, 0.4), "m": (2, 6)}, {}, {"w": (0.1, 0.4, False), "m": (2, 6, True)},
+        20,
+    )  # fmt: skip
+    assert sweep.designs() == ("nominal", "each", "each", "each", "each") + ("lhs",) * 20
+    assert sweep.kind == "each+lhs" and sweep.points == 25
+    points = sweep_points(sweep, 3)
+    assert points[:5] == ({}, {"w": 0.1}, {"w": 0.4}, {"m": 2}, {"m": 6})
+    m = [p["m"] for p in points[5:]]
+    assert all(isinstance(v, int) for v in m) and sorted(set(m)) == [2, 3, 4, 5, 6]
+    assert sorted(m) == sorted([2, 3, 4, 5, 6] * 4)  # 20 strata over 5 whole numbers
+    w = np.array([p["w"] for p in points[5:]])
+    assert sorted(np.floor((w - 0.1) / 0.3 * 20).astype(int)) == list(range(20))
+
+
+JOINTS = ("actuator.a.deadband", "actuator.b.deadband", "actuator.c.deadband")
+PER_JOINT = Perturbation("actuator.deadband", "relative", 0.2, None, ([3.0, 4.0, 5.0],), False,
+                         JOINTS)  # fmt: skip
+
+
+def test_a_key_for_every_joint_is_drawn_per_joint():
+    values = np.array([draw(PER_JOINT, 0, i, 0) for i in range(400)])
+    assert values.shape == (400, 3)
+    factors = values / [3.0, 4.0, 5.0]
+    assert factors.min() >= 0.8 and factors.max() <= 1.2
+    assert abs(np.corrcoef(factors[:, 0], factors[:, 1])[0, 1]) < 0.15  # independent joints
+    shared = PER_JOINT.__class__(**{**PER_JOINT.__dict__, "shared": True})
+    one = np.array([draw(shared, 0, i, 0) for i in range(20)]) / [3.0, 4.0, 5.0]
+    np.testing.assert_allclose(one, one[:, :1].repeat(3, axis=1), rtol=1e-14)
+    assert PER_JOINT.settings([1.0, 2.0, 3.0]) == {
+        "actuator.a.deadband": 1.0, "actuator.b.deadband": 2.0, "actuator.c.deadband": 3.0,
+    }  # fmt: skip
+    uniform = Perturbation("hydro.cd_normal", "uniform", 0.8, 1.4, None, False, ("h.x", "h.y"))
+    assert uniform.shape(0) == (2,) and set(uniform.settings(1.0)) == {"h.x", "h.y"}
+    assert UNIFORM.settings(0.01) == {"sensor.noise": 0.01}
 
 
 CAMPAIGN = """

@@ -31,17 +31,49 @@ BAD = [
      "expected exactly one distribution"),
     ('[perturb]\n"sensor.noise" = { uniform = [0.2, 0.1] }', "low must not exceed high"),
     ('[perturb]\n"sensor.noise" = { normal = [0.1, -1.0] }', "standard deviation must be >= 0"),
-    ('[perturb]\n"actuator.deadband" = { relative = 0.2 }', "add shared = true"),
+    ('[perturb]\n"actuator.deadband" = { uniform = [[1.0, 2.0], [3.0, 4.0]] }',
+     "expected numbers, or lists of 5 (one per name of ['actuator.neck.deadband'"),
+    ('[perturb]\n"actuator.deadband" = { relative = 0.2 }\n'
+     '"actuator.neck.deadband" = { uniform = [2.0, 4.0] }',
+     "key 'perturb' = ['actuator.neck.deadband']: perturbs these keys twice"),
+    ('[perturb]\n"hydro.upper_arm.volume" = { relative = 0.3 }\n'
+     '"hydro.volume" = { relative = 0.1 }', "perturbs these keys twice"),
+    ('[perturb]\n"hydro.upper_armm.volume" = { relative = 0.3 }',
+     "unknown key 'hydro.upper_armm' (did you mean 'hydro.upper_arm'?)"),
+    ('[perturb]\n"actuator.deadband" = { uniform = [1.0, 45.0] }',
+     "must be below voltage_max"),
     ('[perturb]\n"controllers.options.pid.kp" = { relative = 0.2 }', "no single numeric nominal"),
     ('[perturb]\n"simulation.seed" = { uniform = [1, 9] }', "each sample draws its own seed"),
     ('[sweep]\n"controllers.options.asmc_pid_fat.omgea" = [0.1, 0.2]', "omgea"),
-    ('[sweep]\n"sensor.noise" = [0.0, 0.1]\n"hold.gain" = { lhs = [0.5, 2.0] }', "mixes grid"),
+    ('[sweep]\n"hold.gain" = { each = [] }', "'sweep.hold.gain.each' = []: expected a non-empty"),
+    ('[sweep]\n"hold.gain" = { eahc = [1.0] }', "did you mean 'sweep.hold.gain.each'?"),
+    ('[sweep]\n"hold.gain" = {}', "or a table with each = [...]"),
+    ('sweep_points = 4\n[sweep]\n"controllers.options.asmc_pid_fat.m" = '
+     '{ lhs = [2.5, 6], integer = true }', "whole numbers (integer = true)"),
+    ('[sweep]\n"hold.gain" = { each = [1.0], integer = true }', "only a Latin hypercube takes it"),
     ('[sweep]\n"hold.gain" = { lhs = [0.5, 2.0] }', "key 'sweep_points' is required"),
     ('sweep_points = 4\n[sweep]\n"hold.gain" = [0.5, 2.0]', "only a Latin hypercube"),
     ('[sweep]\n"sensor.noise" = [0.0, 0.1]\n[perturb]\n"sensor.noise" = { uniform = [0.0, 0.1] }',
      "both swept and perturbed"),
     ('oracle_model = "nominall"', "did you mean 'nominal'?"),
-]  # fmt: skip
+] + [(f"[[claims]]\n{text}", message) for text, message in [
+    ('source = "T2"\nscenario = "paper_step1"\nmetrics = ["mate"]\nlower = "asmc_pid_fat@sim"\n'
+     'than = "pid"\nsauce = 1', "unknown key 'claims[0].sauce' (did you mean 'claims[0].source'?)"),
+    ('source = "T2"\nscenario = "paper_sine"\nmetrics = ["mate"]\nlower = "asmc_pid_fat@sim"\n'
+     'than = "pid"', "key 'claims[0].scenario' = 'paper_sine': not a scenario of the campaign"),
+    ('source = "T2"\nscenario = "paper_step1"\nmetrics = ["mate"]\nlower = "pid"\n'
+     'than = "asmc_pid_fat@sim"', "must be listed before 'asmc_pid_fat@sim' in controllers"),
+    ('source = "T2"\nscenario = "paper_step1"\nmetrics = ["mate"]\nlower = "asmc_pid_fat"\n'
+     'than = "pid"', "(did you mean 'asmc_pid_fat@sim'?)"),
+    ('source = "T2"\nscenario = "paper_step1"\nmetrics = ["overshot"]\nlower = '
+     '"asmc_pid_fat@sim"\nthan = "pid"', "unknown metric (did you mean 'overshoot'?)"),
+    ('source = "T2"\nscenario = "paper_step1"\nmetrics = ["mate"]\nlower = "asmc_pid_fat@sim"\n'
+     'than = "pid"\npaper = "table9"', "key 'claims[0].paper' = 'table9': not a table of paper"),
+    ('source = "T2"\nscenario = "paper_step1"\nmetrics = ["mate"]\nlower = "asmc_pid_fat@sim"\n'
+     'than = "pid"\npaper = "table2"', "has no column for ['mate']"),
+    ('source = ""\nscenario = "paper_step1"\nmetrics = ["mate"]\nlower = "asmc_pid_fat@sim"\n'
+     'than = "pid"', "key 'claims[0].source' = '': expected a non-empty string"),
+]]  # fmt: skip
 
 
 def _write(tmp_path, text: str, head: str = HEAD):
@@ -105,8 +137,14 @@ def test_a_campaign_is_read_into_its_parts(tmp_path):
     assert [c.label for c in campaign.controllers] == ["asmc_pid_fat@sim", "pid"]
     assert campaign.scenario_names == ("paper_step1",)
     deadband, current = campaign.perturbations
-    assert (deadband.distribution, deadband.first, deadband.nominals) == ("relative", 0.2, (3.0,))
+    assert (deadband.distribution, deadband.first, deadband.nominals) == (
+        "relative", 0.2, ([3.0] * 5,)
+    )  # fmt: skip
+    assert deadband.targets == tuple(
+        f"actuator.{j}.deadband" for j in ("neck", "shoulder", "elbow", "wrist", "claw")
+    )
     assert current.first == [0.1, 0.0, 0.0] and current.shape(0) == (3,)
+    assert current.targets is None
     assert campaign.sweep.kind == "grid" and campaign.sweep.points == 3
     assert campaign.sweep.affects("asmc_pid_fat") and not campaign.sweep.affects("pid")
 

@@ -5,13 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from uvms_dyn.campaign.claims import evaluate_claims, paper_reduction, verdict
 from uvms_dyn.campaign.plan import Arm, Pair
+from uvms_dyn.campaign.schema import Claim
 from uvms_dyn.campaign.statistics import (
     campaign_statistics,
     compare_paired,
     holm,
     median_interval,
     paired_values,
+    rank_correlations,
 )
 
 
@@ -137,3 +140,73 @@ def test_campaign_statistics_counts_pairs_and_corrects_the_family():
     assert comparison["p_holm"] == comparison["p_value"]  # a family of one
     assert comparison["reduced_by"] == pytest.approx(100 * (2.0 - 1.0) / 2.0, abs=1e-12)
     assert out["rule"].startswith("A sample enters the comparison")
+
+
+def test_rank_correlations_by_hand():
+    """x = 1..5, y ranks 2 1 4 3 5: Σd² = 4, ρ = 1 − 6·4/(5·24) = 0.8; a constant metric and an
+    arm's diverged run drop out; a reversed metric gives −1."""
+    points = {p: {"k": float(p + 1)} for p in range(5)}
+    y = [2.0, 1.0, 4.0, 3.0, 5.0]
+    rows = [
+        {"scenario": "s", "controller": "A", "sweep_point": p, "sample": 0, "status": "ok",
+         "mate_neck": y[p], "sd_neck": 7.0, "rmse_neck": -float(p)}
+        for p in range(5)
+    ] + [
+        {"scenario": "s", "controller": "A", "sweep_point": 2, "sample": 1, "status": "diverged"},
+        {"scenario": "s", "controller": "B", "sweep_point": None, "sample": 0, "status": "ok",
+         "mate_neck": 9.0},
+    ]  # fmt: skip
+    metrics = [("mate_neck", "mate", "neck"), ("sd_neck", "sd", "neck"),
+               ("rmse_neck", "rmse", "neck")]  # fmt: skip
+    out = rank_correlations(rows, [("s", "A")], points, metrics)
+    assert [(c["column"], c["n"]) for c in out] == [("mate_neck", 5), ("rmse_neck", 5)]
+    assert out[0]["rho"] == pytest.approx(0.8, abs=1e-12)
+    assert out[1]["rho"] == pytest.approx(-1.0, abs=1e-12)
+    p_values = [c["p_value"] for c in out]
+    np.testing.assert_allclose([c["p_holm"] for c in out], holm(p_values), rtol=1e-15)
+    assert out[0]["key"] == "k" and not out[0]["significant"]
+
+
+def _comparison(low, high, p_holm, **extra):
+    middle = None if low is None else 0.5 * (low + high)
+    entry = {"scenario": "s", "kind": "controllers", "a": "A", "b": "B", "metric": "mate",
+             "joint": "neck", "n": 20, "median_difference": middle, "ci": [low, high],
+             "reduced_by": 10.0, "reduced_by_ci": [1.0, 20.0], "p_holm": p_holm}  # fmt: skip
+    return {**entry, **extra}
+
+
+@pytest.mark.parametrize(
+    ("comparison", "expected"),
+    [
+        (_comparison(-2.0, -0.5, 0.001), "holds"),
+        (_comparison(0.5, 2.0, 0.001), "reversed"),
+        (_comparison(-2.0, 0.5, 0.001), "not shown"),  # the interval reaches 0
+        (_comparison(-2.0, -0.5, 0.2), "not shown"),  # not significant after Holm
+        (_comparison(None, -0.5, 0.001), "not shown"),  # undefined interval
+        (None, "no data"),
+    ],
+)
+def test_claim_verdicts(comparison, expected):
+    assert verdict(comparison, 0.05) == expected
+
+
+def test_claims_are_answered_per_metric_and_joint_with_the_papers_reduction():
+    claim = Claim("Table 2", "s", ("overshoot", "steady_state_error"), "A", "B", "table2")
+    statistics = {"alpha": 0.05, "comparisons": [
+        _comparison(-2.0, -1.0, 0.01, metric="overshoot", joint="neck"),
+        _comparison(1.0, 2.0, 0.01, metric="overshoot", joint="wrist"),
+        _comparison(-2.0, -1.0, 0.01, metric="overshoot", joint="neck", kind="sweep"),
+    ]}  # fmt: skip
+    (answer,) = evaluate_claims([claim], statistics, {"s": ("neck", "wrist")})
+    assert [(r["metric"], r["joint"], r["verdict"]) for r in answer["results"]] == [
+        ("overshoot", "neck", "holds"), ("overshoot", "wrist", "reversed"),
+        ("steady_state_error", "neck", "no data"), ("steady_state_error", "wrist", "no data"),
+    ]  # fmt: skip
+    assert answer["summary"]["overshoot"] == {
+        "holds": 1, "reversed": 1, "not shown": 0, "no data": 0,
+    }  # fmt: skip
+    assert answer["results"][0]["paper_reduced_by"] == 47.06  # Table 2, neck
+    assert answer["results"][1]["paper_reduced_by"] == 60.14  # Table 2, wrist
+    assert paper_reduction(Claim("T5", "s", ("voltage_sd",), "A", "B", "table5"),
+                           "voltage_sd", "elbow") == 7.52  # fmt: skip
+    assert paper_reduction(Claim("x", "s", ("mate",), "A", "B"), "mate", "neck") is None

@@ -6,6 +6,10 @@ Everything a campaign asks of a scenario goes through here, in the words of the
 noise seed is ``simulation.seed``. A campaign's duration is applied after loading, as
 ``uvms run --duration`` does (the metric windows are clipped to it).
 
+A key that sets one value for every joint (``actuator.<param>``) or every hydrodynamic link
+(``hydro.<param>``) stands for its per-joint (per-link) keys (:func:`targets`), so that a
+campaign can draw each joint's value apart.
+
 The oracle ``computed_torque`` is handed a model of the plant. A campaign hands it the
 *nominal* model by default (the scenario without the drawn perturbations):
 :func:`simulate_run` hands the loop the drawn plant and the oracle the nominal plant
@@ -27,9 +31,15 @@ from uvms_dyn.experiment.build import build_plant
 from uvms_dyn.experiment.loop import simulate
 from uvms_dyn.experiment.record import RunRecord, write_run
 from uvms_dyn.experiment.scenario import Scenario, load_scenario, resolve_path, with_duration
+from uvms_dyn.experiment.schema import keys
+from uvms_dyn.experiment.sections import JointActuatorSection, LinkHydroSection
 
-ACTUATOR_KEYS = ("dead_time", "spool_time_constant", "deadband", "voltage_max")
-"""The ``[actuator]`` keys of a scenario: one value for every joint (the URDF's when absent)."""
+ACTUATOR_KEYS = tuple(name for name, _ in keys(JointActuatorSection))
+"""The actuator parameters of a scenario: ``actuator.<param>`` for every joint (the URDF's when
+absent), ``actuator.<joint>.<param>`` for one."""
+HYDRO_KEYS = tuple(name for name, _ in keys(LinkHydroSection))
+"""The hydrodynamic coefficients of a scenario: ``hydro.<param>`` for every link,
+``hydro.<link>.<param>`` for one."""
 
 
 @dataclass(frozen=True)
@@ -104,31 +114,45 @@ def digest(scenario: Scenario) -> str:
     return content.hexdigest()
 
 
-def nominal_value(scenario: Scenario, key: str) -> Any:
-    """The value a dotted scenario key has in ``scenario`` (a number or list), else None.
+def targets(scenario: Scenario, key: str) -> tuple[str, ...] | None:
+    """The per-joint (per-link) keys that a key for every joint (link) stands for, else None.
 
-    An ``actuator.<param>`` key the scenario does not set has the URDF's value, the
-    same for every joint; when the joints differ there is no single nominal value.
+    ``actuator.<param>`` stands for ``actuator.<joint>.<param>`` of every joint of the arm,
+    ``hydro.<param>`` for ``hydro.<link>.<param>`` of every hydrodynamic link.
     """
-    node: Any = scenario.to_mapping()
-    for part in key.split("."):
-        if not isinstance(node, dict) or part not in node:
-            node = None
-            break
-        node = node[part]
-    if node is not None:
-        return node
     table, _, param = key.partition(".")
+    arm = scenario.arm.model
     if table == "actuator" and param in ACTUATOR_KEYS:
-        values = {float(getattr(joint.actuator, param)) for joint in scenario.arm.model.joints}
-        return values.pop() if len(values) == 1 else None
+        return tuple(f"actuator.{joint}.{param}" for joint in arm.joint_names)
+    if table == "hydro" and param in HYDRO_KEYS:
+        return tuple(f"hydro.{link.link}.{param}" for link in arm.links)
     return None
 
 
-def names_every_joint(key: str) -> bool:
-    """Whether a key sets one value shared by every joint (today's ``actuator.<param>`` keys)."""
-    table, _, param = key.partition(".")
-    return table == "actuator" and param in ACTUATOR_KEYS
+def nominal_value(scenario: Scenario, key: str) -> Any:
+    """The value a dotted scenario key has in ``scenario`` (a number or list), else None.
+
+    A per-joint actuator or per-link hydrodynamic key has its resolved value: the joint's
+    (link's) own, else the one for every joint (link), else the URDF's (an added-mass scale
+    of 1). A key for every joint or link has the list of its :func:`targets`' values.
+    """
+    per_name = targets(scenario, key)
+    if per_name is not None:
+        return [nominal_value(scenario, target) for target in per_name]
+    parts = key.split(".")
+    arm = scenario.arm.model
+    if len(parts) == 3 and parts[0] == "actuator" and parts[2] in ACTUATOR_KEYS:
+        if parts[1] in arm.joint_names:
+            return scenario.actuator.value(arm, parts[1], parts[2])
+    if len(parts) == 3 and parts[0] == "hydro" and parts[2] in HYDRO_KEYS:
+        if parts[1] in {link.link for link in arm.links}:
+            return scenario.hydro.value(arm, parts[1], parts[2])
+    node: Any = scenario.to_mapping()
+    for part in parts:
+        if not isinstance(node, dict) or part not in node:
+            return None
+        node = node[part]
+    return node
 
 
 def override(key: str, value: Any) -> str:

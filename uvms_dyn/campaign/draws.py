@@ -6,8 +6,9 @@ current), and every controller and every sweep point of sample i runs on that dr
 so comparisons are paired by sample. Each key has its own numpy Generator, seeded by
 (campaign seed, sample, CRC-32 of the key), so a draw depends on nothing but those
 three: not on the worker, the order the runs finish in, the number of samples, or the
-other keys. A Latin-hypercube sweep is seeded by the campaign seed alone, so every
-sample sees the same sweep points.
+other keys. A key for every joint or link is drawn as one element per joint (link). A
+Latin-hypercube sweep is seeded by the campaign seed alone, so every sample sees the same
+sweep points.
 """
 
 from __future__ import annotations
@@ -62,19 +63,32 @@ def draws(campaign: Campaign, sample: int, scenario: int) -> dict[str, Any]:
 
 
 def sweep_points(sweep: Sweep, seed: int) -> tuple[dict[str, Any], ...]:
-    """The sweep's points, each a mapping key → value.
+    """The sweep's points, each a mapping key → value, in the order of ``sweep.designs()``.
 
-    A grid gives every combination of the listed values (the first key varies slowest);
-    a Latin hypercube gives ``sweep.points`` points scaled to the bounds.
+    One at a time: the nominal point ``{}``, then ``{key: value}`` for each listed value of
+    each key; a grid: every combination of the listed values (the first key varies
+    slowest); a Latin hypercube: ``sweep.lhs_points`` points scaled to the bounds (an
+    integer key takes the whole numbers low..high, equally often).
     """
-    if sweep.grid is not None:
-        return tuple(
-            dict(zip(sweep.keys, combo, strict=True)) for combo in itertools.product(*sweep.grid)
-        )
-    bounds = np.array(sweep.bounds, dtype=float)
-    sampler = qmc.LatinHypercube(
-        d=len(sweep.keys), rng=np.random.default_rng([seed, _SWEEP_STREAM])
-    )
-    unit = sampler.random(sweep.points)
-    values = qmc.scale(unit, bounds[:, 0], bounds[:, 1])
-    return tuple({key: float(v) for key, v in zip(sweep.keys, row, strict=True)} for row in values)
+    points: list[dict[str, Any]] = []
+    if sweep.each:
+        points.append({})
+        points += [{key: v} for key, values in sweep.each.items() for v in values]
+    if sweep.grid:
+        keys = tuple(sweep.grid)
+        combos = itertools.product(*sweep.grid.values())
+        points += [dict(zip(keys, combo, strict=True)) for combo in combos]
+    if sweep.lhs:
+        keys = tuple(sweep.lhs)
+        sampler = qmc.LatinHypercube(d=len(keys), rng=np.random.default_rng([seed, _SWEEP_STREAM]))
+        for row in sampler.random(sweep.lhs_points):
+            point: dict[str, Any] = {}
+            for key, unit in zip(keys, row, strict=True):
+                low, high, integer = sweep.lhs[key]
+                if integer:
+                    levels = int(high - low) + 1
+                    point[key] = int(low) + min(int(unit * levels), levels - 1)
+                else:
+                    point[key] = float(low + (high - low) * unit)
+            points.append(point)
+    return tuple(points)

@@ -9,9 +9,11 @@ controller's options) runs once per sample, without a sweep point.
 
 An *arm* is what a comparison compares: one controller at one sweep point (or at none)
 in one scenario; its rows are paired with another arm's by sample. Compared are every
-pair of controllers (at each sweep point, the first listed being "A"), and for a grid
-sweep every pair of points of each swept controller. Latin-hypercube points differ in
-every swept key at once, so they are summarised against the swept values instead.
+pair of controllers (at each sweep point, the first listed being "A"), and for each swept
+controller every one-at-a-time point against the nominal point (A the changed value) and
+every pair of grid points. Latin-hypercube points differ in every swept key at once, so
+they are summarised by rank correlations against the swept values instead
+(:func:`uvms_dyn.campaign.statistics.rank_correlations`).
 """
 
 from __future__ import annotations
@@ -137,12 +139,22 @@ def pairs(campaign: Campaign) -> list[Pair]:
                 if pair not in seen:
                     seen.add(pair)
                     out.append(pair)
-        if sweep is not None and sweep.kind == "grid":
+        if sweep is not None:
             for controller in campaign.controllers:
                 if sweep.affects(controller.name):
-                    for p, q in itertools.combinations(range(sweep.points), 2):
-                        arm_p = Arm(scenario, controller.label, p)
-                        out.append(Pair(arm_p, Arm(scenario, controller.label, q), "sweep"))
+                    out += _sweep_pairs(scenario, controller.label, sweep.designs())
+    return out
+
+
+def _sweep_pairs(scenario: str, controller: str, designs: Sequence[str]) -> list[Pair]:
+    """One controller's sweep pairs: one-at-a-time points against the nominal one, grid pairs."""
+    points = {name: [p for p, design in enumerate(designs) if design == name] for name in designs}
+    out = []
+    for p in points.get("each", []):
+        nominal = points["nominal"][0]
+        out.append(Pair(Arm(scenario, controller, p), Arm(scenario, controller, nominal), "sweep"))
+    for p, q in itertools.combinations(points.get("grid", []), 2):
+        out.append(Pair(Arm(scenario, controller, p), Arm(scenario, controller, q), "sweep"))
     return out
 
 
@@ -181,8 +193,13 @@ def tasks(campaign: Campaign, keep_records: bool = False) -> list[Task]:
         for sample in range(campaign.samples):
             seed = draws.sample_seed(campaign.seed, sample)
             drawn = draws.draws(campaign, sample, index)
+            settings = {
+                key: value
+                for p in campaign.perturbations
+                for key, value in p.settings(drawn[p.key]).items()
+            }
             seeded = (*base, adapter.override(SEED, seed))
-            perturbed = tuple(adapter.override(k, v) for k, v in drawn.items())
+            perturbed = tuple(adapter.override(k, v) for k, v in settings.items())
             for controller in campaign.controllers:
                 for point in points_of(campaign, controller):
                     values = points[point] if point is not None else {}
@@ -204,7 +221,7 @@ def tasks(campaign: Campaign, keep_records: bool = False) -> list[Task]:
                         "controller": controller.label,
                         SEED: seed,
                         **flat_columns({k: values.get(k) for k in swept_keys}),
-                        **flat_columns(drawn),
+                        **flat_columns(settings),
                     }
                     key = task_key(digest, scenario, sample, controller.label, point)
                     out.append(Task(key, identity, RunTask(request, keep_records)))
@@ -241,7 +258,7 @@ def columns(campaign: Campaign, rows: Sequence[Mapping[str, Any]]) -> list[str]:
     present = list(dict.fromkeys(column for row in rows for column in row))
     leading = [*IDENTITY, "status", "message", WALL_TIME, SEED]
     swept = list(campaign.sweep.keys) if campaign.sweep is not None else []
-    drawn = [p.key for p in campaign.perturbations]
+    drawn = [t for p in campaign.perturbations for t in (p.targets or (p.key,))]
 
     def rank(column: str) -> tuple[int, int, int, str]:
         if column in leading:

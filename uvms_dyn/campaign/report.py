@@ -1,10 +1,13 @@
 """A campaign's report: ``statistics.json``, ``report.md`` and its figures (matplotlib, PNG).
 
-Figures: per scenario and metric, the paired differences A − B of every compared
-pair, per joint (each sample a dot; the median with its 95 % interval as a bar); for a
-sweep, per scenario, swept controller and swept key, every metric's median over the
-samples against the swept value (a list value: its mean), per joint, with its 95 %
-interval as a band.
+The report answers the campaign's claims (:mod:`uvms_dyn.campaign.claims`) first, then
+lists every paired comparison and, for a Latin-hypercube sweep, the significant rank
+correlations. Figures: per scenario and metric, the paired differences A − B of every
+compared pair of unswept (or nominal) arms, per joint (each sample a dot; the median with
+its 95 % interval as a bar); for a sweep, per scenario, swept controller and swept key,
+every metric's median over the samples against the one-at-a-time or grid values (a list
+value: its mean), per joint, with its 95 % interval as a band and the nominal point's median
+dashed, and every Latin-hypercube run against its value.
 """
 
 from __future__ import annotations
@@ -84,11 +87,10 @@ def report_markdown(
             f"| {arm['scenario']} | {arm['label']} | {arm['ok']} | {arm['diverged']} "
             f"| {arm['failed']} |"
         )
-    if points:
-        lines += ["", "## Sweep points", "", "| point | " + " | ".join(points[0]) + " |"]
-        lines.append("|---" * (len(points[0]) + 1) + "|")
-        for index, point in enumerate(points):
-            lines.append(f"| {index} | " + " | ".join(str(v) for v in point.values()) + " |")
+    if points and campaign.sweep is not None:
+        lines += _sweep_table(campaign.sweep.keys, campaign.sweep.designs(), points)
+    if statistics.get("claims"):
+        lines += _claims_section(statistics)
     lines += [
         "",
         "## Paired comparisons",
@@ -113,10 +115,93 @@ def report_markdown(
             f"| {100 * c['win_rate']:.0f} % | {_number(c['p_value'])} "
             f"| {_number(c['p_holm'])}{star} |"
         )
+    if statistics.get("correlations") is not None:
+        lines += _correlations_section(statistics["correlations"], statistics["alpha"])
     if figures:
         lines += ["", "## Figures", ""]
         lines += [f"![{name}]({FIGURES}/{name})" for name in figures]
     return "\n".join(lines) + "\n"
+
+
+def _sweep_table(
+    keys: Sequence[str], designs: Sequence[str], points: Sequence[Mapping[str, Any]]
+) -> list[str]:
+    """The sweep points as a table: design and the value of each key (– where not set)."""
+    lines = ["", "## Sweep points", "", "| point | design | " + " | ".join(keys) + " |"]
+    lines.append("|---" * (len(keys) + 2) + "|")
+    for index, (design, point) in enumerate(zip(designs, points, strict=True)):
+        cells = [str(point[key]) if key in point else "–" for key in keys]
+        lines.append(f"| {index} | {design} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def _claims_section(statistics: Mapping[str, Any]) -> list[str]:
+    """Per claim of the paper: its verdict per metric and joint, with the numbers."""
+    alpha = statistics["alpha"]
+    lines = [
+        "",
+        "## Claims of the paper",
+        "",
+        f"A claim holds when the Holm-corrected p < {alpha:g} and the whole "
+        f"{100 * statistics['confidence']:g} % BCa interval of the median difference A − B lies "
+        "below 0; it is reversed when both hold the other way, and not shown otherwise. "
+        '"paper" is the reduction the paper reports in that table.',
+    ]
+    for claim in statistics["claims"]:
+        lines += [
+            "",
+            f"### {claim['source']}, {claim['scenario']}: {claim['lower']} lower than "
+            f"{claim['than']}",
+            "",
+        ]
+        for metric, counts in claim["summary"].items():
+            joints = sum(counts.values())
+            shown = ", ".join(f"{name} on {k}" for name, k in counts.items() if k)
+            lines.append(f"- **{metric}** ({joints} joints): {shown}")
+        lines += [
+            "",
+            "| metric | joint | verdict | n | median A − B [CI] | reduced by % [CI] | paper % "
+            "| p_Holm |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        for r in claim["results"]:
+            unit = METRIC_UNITS.get(r["metric"], "")
+            if r["n"] == 0:
+                lines.append(f"| {r['metric']} [{unit}] | {r['joint']} | no data | 0 | | | | |")
+                continue
+            lines.append(
+                f"| {r['metric']} [{unit}] | {r['joint']} | **{r['verdict']}** | {r['n']} "
+                f"| {_number(r['median_difference'])} {_interval(r['ci'])} "
+                f"| {_number(r['reduced_by'])} {_interval(r['reduced_by_ci'])} "
+                f"| {_number(r['paper_reduced_by'], 4)} | {_number(r['p_holm'])} |"
+            )
+    return lines
+
+
+def _correlations_section(correlations: Sequence[Mapping[str, Any]], alpha: float) -> list[str]:
+    """The Latin-hypercube rank correlations with p_Holm < alpha, strongest first."""
+    significant = sorted(
+        (c for c in correlations if c["significant"]), key=lambda c: -abs(c["rho"])
+    )
+    lines = [
+        "",
+        "## Rank correlations over the Latin hypercube",
+        "",
+        f"Spearman's ρ of each metric with each swept value over every run at the "
+        f"Latin-hypercube points (all samples), Holm-corrected across these "
+        f"{len(correlations)} tests; {len(significant)} have p_Holm < {alpha:g} (listed, "
+        "strongest first; all in statistics.json).",
+        "",
+        "| scenario | controller | key | metric | joint | n | ρ | p_Holm |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for c in significant:
+        unit = METRIC_UNITS.get(c["metric"], "")
+        lines.append(
+            f"| {c['scenario']} | {c['controller']} | `{c['key']}` | {c['metric']} [{unit}] "
+            f"| {c['joint']} | {c['n']} | {c['rho']:+.2f} | {_number(c['p_holm'])} |"
+        )
+    return lines
 
 
 def _pyplot() -> Any:
@@ -159,24 +244,38 @@ def write_figures(
         plt.close(figure)
         names.append(name)
 
+    sweep = campaign.sweep
+    designs = sweep.designs() if sweep is not None else ()
     for scenario in campaign.scenario_names:
         compared = [p for p in pairs if p.a.scenario == scenario and p.kind == "controllers"]
+        unswept = [p for p in compared if _plain_arm(p.a, designs) and _plain_arm(p.b, designs)]
         for metric in dict.fromkeys(m for _, m, _ in metrics):
             columns = [(c, j) for c, m, j in metrics if m == metric]
-            figure = _differences(plt, rows, compared, columns, metric, statistics)
+            figure = _differences(plt, rows, unswept or compared, columns, metric, statistics)
             if figure is not None:
                 save(figure, f"{scenario}_{metric}_differences.png")
-        if campaign.sweep is not None:
-            for controller in campaign.controllers:
-                arms = [
-                    a for a in statistics["arms"]
-                    if a["scenario"] == scenario and a["controller"] == controller.label
-                    and a["point"] is not None
+        if sweep is None:
+            continue
+        for controller in campaign.controllers:
+            arms = {
+                a["point"]: a for a in statistics["arms"]
+                if a["scenario"] == scenario and a["controller"] == controller.label
+                and a["point"] is not None
+            }  # fmt: skip
+            nominal = arms.get(0) if designs and designs[0] == "nominal" else None
+            for key in sweep.keys if arms else ():
+                slug = f"{scenario}_{controller.label}_{key.replace('.', '_')}"
+                curve = [
+                    (points[p][key], arm) for p, arm in arms.items()
+                    if designs[p] in ("each", "grid") and key in points[p]
                 ]  # fmt: skip
-                for key in campaign.sweep.keys if arms else ():
-                    figure = _sweep_figure(plt, arms, points, key, metrics)
-                    slug = key.replace(".", "_")
-                    save(figure, f"{scenario}_{controller.label}_{slug}_sweep.png")
+                if curve:
+                    save(_sweep_figure(plt, curve, nominal, key, metrics), f"{slug}_sweep.png")
+                lhs = {p: points[p][key] for p in arms if designs[p] == "lhs"}
+                if lhs:
+                    runs = [r for r in rows if r.get("scenario") == scenario
+                            and r.get("controller") == controller.label]  # fmt: skip
+                    save(_lhs_figure(plt, runs, lhs, key, metrics), f"{slug}_lhs.png")
     return names
 
 
@@ -226,34 +325,76 @@ def _rows(rows: Sequence[Mapping[str, Any]], arm: Arm) -> list[Mapping[str, Any]
     return [row for row in rows if arm.holds(row)]
 
 
+def _plain_arm(arm: Arm, designs: Sequence[str]) -> bool:
+    """Whether an arm runs unswept or at the nominal point of a sweep."""
+    return arm.point is None or designs[arm.point] == "nominal"
+
+
+def _summary_arrays(
+    arms: Sequence[Mapping[str, Any]], column: str
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Median, low and high of ``column`` in each arm's summary (NaN where absent)."""
+    summary = [a["metrics"].get(column) for a in arms]
+
+    def pick(get: Any) -> np.ndarray:
+        return np.array([get(s) if s else np.nan for s in summary], dtype=float)
+
+    return (
+        pick(lambda s: s["median"]),
+        pick(lambda s: np.nan if s["ci"][0] is None else s["ci"][0]),
+        pick(lambda s: np.nan if s["ci"][1] is None else s["ci"][1]),
+    )
+
+
 def _sweep_figure(
     plt: Any,
-    arms: Sequence[Mapping[str, Any]],
-    points: Sequence[Mapping[str, Any]],
+    curve: Sequence[tuple[Any, Mapping[str, Any]]],
+    nominal: Mapping[str, Any] | None,
     key: str,
     metrics: Sequence[tuple[str, str, str]],
 ) -> Any:
-    """Each metric's median (and interval band) against the swept value, per joint."""
+    """Each metric's median (and interval band) against the swept value, per joint.
+
+    The nominal point's median, when there is one, is a dashed line.
+    """
     names = list(dict.fromkeys(m for _, m, _ in metrics))
     figure, axes = plt.subplots(len(names), 1, figsize=(6.0, 2.4 * len(names)), squeeze=False)
-    x = np.array([float(np.mean(points[a["point"]][key])) for a in arms])
+    x = np.array([float(np.mean(value)) for value, _ in curve])
     order = np.argsort(x, kind="stable")
+    arms = [arm for _, arm in curve]
+    style = "o-" if np.unique(x).size == x.size else "o"
     for axis, metric in zip(axes[:, 0], names, strict=True):
         for column, _, joint in (m for m in metrics if m[1] == metric):
-            summary = [a["metrics"].get(column) for a in arms]
-            median = np.array([s["median"] if s else np.nan for s in summary], dtype=float)
-            low = np.array(
-                [s["ci"][0] if s and s["ci"][0] is not None else np.nan for s in summary],
-                dtype=float,
-            )
-            high = np.array(
-                [s["ci"][1] if s and s["ci"][1] is not None else np.nan for s in summary],
-                dtype=float,
-            )
-            (line,) = axis.plot(x[order], median[order], "o-", label=joint, markersize=3)
+            median, low, high = _summary_arrays(arms, column)
+            (line,) = axis.plot(x[order], median[order], style, label=joint, markersize=3)
             axis.fill_between(x[order], low[order], high[order], color=line.get_color(), alpha=0.2)
+            if nominal is not None and nominal["metrics"].get(column):
+                axis.axhline(nominal["metrics"][column]["median"], color=line.get_color(),
+                             linestyle="--", linewidth=0.8)  # fmt: skip
         axis.set_ylabel(f"{metric} [{METRIC_UNITS.get(metric, '')}]")
     axes[-1, 0].set_xlabel(key)
+    axes[0, 0].legend(fontsize=7)
+    return figure
+
+
+def _lhs_figure(
+    plt: Any,
+    runs: Sequence[Mapping[str, Any]],
+    values: Mapping[int, Any],
+    key: str,
+    metrics: Sequence[tuple[str, str, str]],
+) -> Any:
+    """Every Latin-hypercube run's metric against its value of ``key``, per joint."""
+    names = list(dict.fromkeys(m for _, m, _ in metrics))
+    figure, axes = plt.subplots(len(names), 1, figsize=(6.0, 2.4 * len(names)), squeeze=False)
+    chosen = [r for r in runs if r.get("sweep_point") in values and r.get("status") == "ok"]
+    x = np.array([float(values[r["sweep_point"]]) for r in chosen])
+    for axis, metric in zip(axes[:, 0], names, strict=True):
+        for column, _, joint in (m for m in metrics if m[1] == metric):
+            y = np.array([np.nan if r.get(column) is None else r[column] for r in chosen], float)
+            axis.plot(x, y, ".", label=joint, markersize=3)
+        axis.set_ylabel(f"{metric} [{METRIC_UNITS.get(metric, '')}]")
+    axes[-1, 0].set_xlabel(f"{key} (Latin hypercube)")
     axes[0, 0].legend(fontsize=7)
     return figure
 

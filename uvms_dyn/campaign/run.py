@@ -19,10 +19,11 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 from uvms_dyn.campaign import adapter, plan, report
+from uvms_dyn.campaign.claims import evaluate_claims
 from uvms_dyn.campaign.engine import Tally, dask_client, run_tasks
 from uvms_dyn.campaign.evaluation import evaluate_run
 from uvms_dyn.campaign.schema import Campaign, load_campaign
-from uvms_dyn.campaign.statistics import RESAMPLES, campaign_statistics
+from uvms_dyn.campaign.statistics import RESAMPLES, campaign_statistics, rank_correlations
 from uvms_dyn.campaign.store import ResultStore
 from uvms_dyn.errors import CampaignInterrupted
 
@@ -116,14 +117,36 @@ def _consolidate(campaign: Campaign, keys: list[str], store: ResultStore) -> lis
 def _analyse(
     campaign: Campaign, rows: list[dict[str, Any]], directory: Path, resamples: int
 ) -> tuple[Path, Path]:
-    """Write ``statistics.json``, the figures and ``report.md``; return the two files' paths."""
+    """Write ``statistics.json``, the figures and ``report.md``; return the two files' paths.
+
+    The statistics hold the LHS rank correlations and the claims' verdicts when there are any.
+    """
     metrics = plan.metric_columns(campaign, plan.columns(campaign, rows))
     pairs = plan.pairs(campaign)
     statistics = campaign_statistics(
         rows, plan.arms(campaign), pairs, metrics, campaign.seed, resamples
     )
-    statistics_path = report.write_statistics(directory, statistics)
     points = plan.sweep_points(campaign)
+    sweep = campaign.sweep
+    if sweep is not None and sweep.lhs:
+        designs = sweep.designs()
+        lhs = {p: points[p] for p, design in enumerate(designs) if design == "lhs"}
+        groups = [
+            (scenario, controller.label)
+            for scenario in campaign.scenario_names
+            for controller in campaign.controllers
+            if sweep.affects(controller.name)
+        ]
+        statistics["correlations"] = rank_correlations(rows, groups, lhs, metrics)
+    if campaign.claims:
+        joints = dict(zip(campaign.scenario_names, campaign.scenario_joints, strict=True))
+        nominal = sweep is not None and sweep.designs()[0] == "nominal"
+        stand_ins = {
+            c.label: f"{c.label} #0" for c in campaign.controllers
+            if nominal and sweep.affects(c.name)  # type: ignore[union-attr]
+        }  # fmt: skip
+        statistics["claims"] = evaluate_claims(campaign.claims, statistics, joints, stand_ins)
+    statistics_path = report.write_statistics(directory, statistics)
     figures = report.write_figures(directory, campaign, rows, pairs, metrics, statistics, points)
     report_path = report.write_report(directory, campaign, statistics, points, figures)
     return statistics_path, report_path

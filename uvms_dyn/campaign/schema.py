@@ -10,18 +10,29 @@
     seed = 1
     oracle_model = "nominal"                # the oracle's model: "nominal" or "drawn" plant
     [perturb]                               # any key `uvms run --set` accepts
-    "actuator.deadband" = { relative = 0.2, shared = true }  # nominal·(1 ± 0.2), uniform
+    "actuator.deadband" = { relative = 0.2 }  # each joint's nominal·(1 ± 0.2), uniform
     "sensor.noise" = { uniform = [0.0, 0.05] }
     "water.current.velocity" = { normal = [[0.1, 0.0, 0.0], [0.05, 0.05, 0.0]] }
-    [sweep]                                 # optional: a grid ...
+    [sweep]                                 # optional: a grid (every combination) ...
     "controllers.options.asmc_pid_fat.omega" = [0.1, 0.2, 0.5]
-    # ... or a Latin hypercube: "<key>" = { lhs = [lo, hi] } with sweep_points = N
+    # ... one key at a time: "<key>" = { each = [v1, v2, ...] } (beside the nominal point),
+    # a Latin hypercube: "<key>" = { lhs = [lo, hi] } (integer = true for whole numbers)
+    # with sweep_points = N, or several of these (one table may hold each and lhs)
+    [[claims]]                              # optional: claims of the paper the report answers
+    source = "Table 2"
+    scenario = "paper_step1"
+    metrics = ["overshoot", "steady_state_error"]
+    lower = "asmc_pid_fat@sim"              # claimed lower than ...
+    than = "pid"                            # ... this one (listed after it)
+    paper = "table2"                        # optional: the paper's "reduced by" beside ours
 
 Distributions draw one value per element of the key's value (a vector such as the
 current velocity gets independent elements) unless ``shared = true``, which draws one
-standard variate for all elements. A key that sets one value for every joint at once
-(today's ``actuator.<param>``) must say ``shared = true``: per-joint keys, drawn
-independently per joint, come with the per-joint scenario schema. Every perturbation
+standard variate for all elements. A key that sets one value for every joint or link
+(``actuator.<param>``, ``hydro.<param>``) stands for its per-joint (per-link) keys
+(:func:`uvms_dyn.campaign.adapter.targets`): it is drawn as one element per joint (link),
+each around that joint's own nominal value for ``relative``, independently unless
+``shared = true``, and set and tabled per joint (``actuator.neck.deadband``). Every perturbation
 and sweep key is checked by applying it to every scenario (the perturbation's extreme
 values, or its mean for a normal, and every sweep value), so a key that does not exist
 or a value the scenario rejects is a :class:`~uvms_dyn.errors.CampaignError` naming the
@@ -42,12 +53,17 @@ from uvms_control import controller_names, preset_params
 
 from uvms_dyn import assets
 from uvms_dyn.campaign import adapter
+from uvms_dyn.campaign.evaluation import METRIC_UNITS
 from uvms_dyn.errors import CampaignError, UvmsError, did_you_mean
+from uvms_dyn.paper import paper_data
 
 TOP_KEYS = (
     "name", "description", "scenario", "scenarios", "duration", "controllers", "samples",
-    "seed", "oracle_model", "perturb", "sweep", "sweep_points",
+    "seed", "oracle_model", "perturb", "sweep", "sweep_points", "claims",
 )  # fmt: skip
+CLAIM_KEYS = ("source", "scenario", "metrics", "lower", "than", "paper")
+PAPER_METRICS = {"voltage_sd": "sd"}
+"""Our metric names that ``paper.toml`` spells otherwise (the rest are spelt alike)."""
 DISTRIBUTIONS = ("relative", "uniform", "normal")
 ORACLE_MODELS = ("nominal", "drawn")
 RESERVED_KEYS = {
@@ -89,6 +105,8 @@ class Perturbation:
         nominals: Relative only: each scenario's value the range is centred on (campaign
             scenario order), else None.
         shared: One standard variate for every element.
+        targets: The per-joint (per-link) keys a key for every joint (link) stands for, one
+            per element of the drawn value, else None (the same in every scenario).
     """
 
     key: str
@@ -97,11 +115,21 @@ class Perturbation:
     second: Any
     nominals: tuple[Any, ...] | None
     shared: bool
+    targets: tuple[str, ...] | None = None
 
     def shape(self, scenario: int) -> tuple[int, ...]:
         """Shape of the drawn value in scenario ``scenario``: () or (k,)."""
+        if self.targets is not None:
+            return (len(self.targets),)
         reference = self.nominals[scenario] if self.nominals is not None else self.first
         return np.shape(reference)
+
+    def settings(self, value: Any) -> dict[str, Any]:
+        """Scenario key → value of a drawn value: per target, or the key itself."""
+        if self.targets is None:
+            return {self.key: value}
+        values = np.broadcast_to(np.asarray(value, dtype=float), (len(self.targets),))
+        return {target: float(v) for target, v in zip(self.targets, values, strict=True)}
 
     def extremes(self, scenario: int) -> list[Any]:
         """The values a draw lies between (a normal's mean) in scenario ``scenario``."""
@@ -121,26 +149,54 @@ class Perturbation:
         return out
 
 
+SWEEP_DESIGNS = ("nominal", "each", "grid", "lhs")
+"""The designs a sweep point belongs to, in the order of the points."""
+
+
 @dataclass(frozen=True)
 class Sweep:
-    """A grid (every combination of the listed values) or a Latin hypercube over keys.
+    """The points a sweep runs at: one key at a time, a grid, a Latin hypercube, or several.
+
+    The points are, in this order: with one-at-a-time keys, the *nominal* point (no key
+    set: the scenario's and preset's values) and then each listed value of each key alone
+    (``each``); every combination of the grid keys' values (``grid``); and ``lhs_points``
+    Latin-hypercube points over the ``lhs`` keys' ranges at once (``lhs``).
 
     Attributes:
-        keys: Dotted scenario keys.
-        grid: The values of each key (grid), or None.
-        bounds: (low, high) of each key (Latin hypercube), or None.
-        points: Number of sweep points (the grid's product, or ``sweep_points``).
+        keys: Every swept key, in file order.
+        each: Key → its values taken one at a time, file order (may be empty).
+        grid: Key → its values, every combination taken (may be empty).
+        lhs: Key → (low, high, integer) of the Latin hypercube; an integer key draws whole
+            numbers low..high (may be empty).
+        lhs_points: Latin-hypercube points (0 without ``lhs`` keys).
     """
 
     keys: tuple[str, ...]
-    grid: tuple[tuple[Any, ...], ...] | None
-    bounds: tuple[tuple[float, float], ...] | None
-    points: int
+    each: Mapping[str, tuple[Any, ...]]
+    grid: Mapping[str, tuple[Any, ...]]
+    lhs: Mapping[str, tuple[float, float, bool]]
+    lhs_points: int = 0
+
+    def designs(self) -> tuple[str, ...]:
+        """The design of each point (one of :data:`SWEEP_DESIGNS`), in point order."""
+        out: list[str] = []
+        if self.each:
+            out += ["nominal"] + ["each"] * sum(len(v) for v in self.each.values())
+        if self.grid:
+            out += ["grid"] * int(np.prod([len(v) for v in self.grid.values()]))
+        return (*out, *(["lhs"] * self.lhs_points))
+
+    @property
+    def points(self) -> int:
+        """Number of sweep points."""
+        return len(self.designs())
 
     @property
     def kind(self) -> str:
-        """``"grid"`` or ``"lhs"``."""
-        return "grid" if self.grid is not None else "lhs"
+        """The designs present, joined by ``+`` (``each``, ``grid``, ``lhs``, ``each+lhs``, ...)."""
+        present = [name for name, part in (("each", self.each), ("grid", self.grid),
+                                           ("lhs", self.lhs)) if part]  # fmt: skip
+        return "+".join(present)
 
     def affects(self, controller: str) -> bool:
         """Whether the sweep changes anything for controller ``controller`` (a registry name).
@@ -155,10 +211,35 @@ class Sweep:
 
     def to_mapping(self) -> dict[str, Any]:
         """The sweep as plain data (manifest and campaign hash)."""
-        if self.grid is not None:
-            return {"grid": {k: list(v) for k, v in zip(self.keys, self.grid, strict=True)}}
-        bounds = {k: list(b) for k, b in zip(self.keys, self.bounds or (), strict=True)}
-        return {"lhs": bounds, "points": self.points}
+        return {
+            "each": {k: list(v) for k, v in self.each.items()},
+            "grid": {k: list(v) for k, v in self.grid.items()},
+            "lhs": {k: list(v) for k, v in self.lhs.items()},
+            "lhs_points": self.lhs_points,
+        }
+
+
+@dataclass(frozen=True)
+class Claim:
+    """A claim of the paper to test: controller ``lower`` has lower metrics than ``than``.
+
+    Attributes:
+        source: Where the paper makes it (``Table 2``).
+        scenario: The campaign scenario (its name) it is tested on.
+        metrics: The metrics claimed lower (names of
+            :data:`~uvms_dyn.campaign.evaluation.METRIC_UNITS`), on every controlled joint.
+        lower: The controller label claimed lower (listed before ``than``: arm A).
+        than: The controller label it is compared with (arm B).
+        paper: The ``paper.toml`` table whose "reduced by" percentages stand beside ours,
+            or ``""``.
+    """
+
+    source: str
+    scenario: str
+    metrics: tuple[str, ...]
+    lower: str
+    than: str
+    paper: str = ""
 
 
 @dataclass(frozen=True)
@@ -182,6 +263,7 @@ class Campaign:
         oracle_model: ``"nominal"`` or ``"drawn"``: the plant a model-based controller knows.
         sweep: The sweep, or None.
         arm: The URDF replacing every scenario's arm (``--arm``), or None.
+        claims: Claims of the paper the report answers (``[[claims]]``), file order.
     """
 
     name: str
@@ -200,13 +282,14 @@ class Campaign:
     oracle_model: str
     sweep: Sweep | None
     arm: Path | None
+    claims: tuple[Claim, ...] = ()
 
     def to_mapping(self) -> dict[str, Any]:
         """Every value that decides a run's result, as plain data (the campaign hash's input).
 
-        The name, description, sample count and controller list are left out: they
-        choose which runs exist, not what one run gives, so ``--resume`` may add samples
-        or controllers to a stored campaign.
+        The name, description, sample count, controller list and claims are left out: they
+        choose which runs exist or what the report asks, not what one run gives, so
+        ``--resume`` may add samples or controllers to a stored campaign.
         """
         return {
             "scenarios": [
@@ -290,10 +373,24 @@ def load_campaign(path: str | Path, arm: str | Path | None = None) -> Campaign:
     if len(set(names)) != len(names):
         raise where.error("scenarios", references, f"names a scenario twice (names {names})")
 
+    def probe(index: int, label: str, key: str) -> None:
+        """Raise the scenario's own error if it rejects ``key`` (set to 1) at all."""
+        try:
+            adapter.check(refs[index], [*bases[index], adapter.override(key, 1.0)], duration)
+        except UvmsError as exc:
+            raise where.error(label, key, str(exc)) from None
+
     perturbations = tuple(
-        _perturbation(key, entry, loaded, where)
+        _perturbation(key, entry, loaded, where, probe)
         for key, entry in where.table(data, "perturb").items()
     )
+    settings = [key for p in perturbations for key in (p.targets or (p.key,))]
+    twice = sorted({key for key in settings if settings.count(key) > 1})
+    if twice:
+        raise where.error(
+            "perturb", twice, "perturbs these keys twice (a key for every joint or link "
+            "stands for its per-joint or per-link keys)",
+        )  # fmt: skip
     sweep = _sweep(data, where)
     if sweep is not None:
         both = sorted(set(sweep.keys) & {p.key for p in perturbations})
@@ -316,6 +413,7 @@ def load_campaign(path: str | Path, arm: str | Path | None = None) -> Campaign:
         oracle_model=oracle_model,
         sweep=sweep,
         arm=arm_path,
+        claims=_claims(data, where, tuple(names), controllers),
     )
     _check_keys(campaign, where)
     return campaign
@@ -418,7 +516,9 @@ def _numbers(value: Any) -> np.ndarray | None:
     return None
 
 
-def _perturbation(key: str, entry: Any, scenarios: Sequence[Any], where: _Where) -> Perturbation:
+def _perturbation(
+    key: str, entry: Any, scenarios: Sequence[Any], where: _Where, probe: Any
+) -> Perturbation:
     label = f"perturb.{key}"
     if not isinstance(entry, dict):
         raise where.error(label, entry, "expected a table such as { relative = 0.2 }")
@@ -432,36 +532,41 @@ def _perturbation(key: str, entry: Any, scenarios: Sequence[Any], where: _Where)
         raise where.error(f"{label}.shared", shared, "expected true or false")
     if key in RESERVED_KEYS:
         raise where.error(label, entry, f"cannot be perturbed: {RESERVED_KEYS[key]}")
-    if adapter.names_every_joint(key) and not shared:
-        raise where.error(
-            label, entry, "sets one value for every joint at once: add shared = true "
-            "(independent per-joint draws need per-joint keys)",
-        )  # fmt: skip
+    per_name = {adapter.targets(scenario, key) for scenario in scenarios}
+    if len(per_name) > 1:
+        raise where.error(label, entry, "stands for other joints or links in each scenario")
+    targets = per_name.pop()
     value = entry[distribution]
     if distribution == "relative":
         first = _numbers(value)
         if first is None or first.ndim or first < 0:
             raise where.error(f"{label}.relative", value, "expected a number >= 0")
         nominals = []
-        for scenario in scenarios:
+        for index, scenario in enumerate(scenarios):
             nominal = adapter.nominal_value(scenario, key)
             if _numbers(nominal) is None:
+                probe(index, label, key)  # the scenario's own message for a key it lacks
                 raise where.error(
                     label, entry, f"has no single numeric nominal value in scenario "
                     f"{scenario.name!r} ({nominal!r}); give uniform or normal bounds instead",
                 )  # fmt: skip
             nominals.append(nominal)
-        return Perturbation(key, distribution, float(first), None, tuple(nominals), shared)
+        return Perturbation(key, distribution, float(first), None, tuple(nominals), shared, targets)
     pair = value if isinstance(value, list) and len(value) == 2 else [None, None]
     first, second = _numbers(pair[0]), _numbers(pair[1])
     names = "[low, high]" if distribution == "uniform" else "[mean, standard deviation]"
     if first is None or second is None or first.shape != second.shape:
         raise where.error(f"{label}.{distribution}", value, f"expected {names}, numbers or lists")
+    if targets is not None and first.shape not in ((), (len(targets),)):
+        raise where.error(
+            f"{label}.{distribution}", value,
+            f"expected numbers, or lists of {len(targets)} (one per name of {list(targets)})",
+        )  # fmt: skip
     if distribution == "uniform" and np.any(first > second):
         raise where.error(f"{label}.uniform", value, "low must not exceed high")
     if distribution == "normal" and np.any(second < 0):
         raise where.error(f"{label}.normal", value, "the standard deviation must be >= 0")
-    return Perturbation(key, distribution, _plain(first), _plain(second), None, shared)
+    return Perturbation(key, distribution, _plain(first), _plain(second), None, shared, targets)
 
 
 def _sweep(data: Mapping[str, Any], where: _Where) -> Sweep | None:
@@ -471,35 +576,116 @@ def _sweep(data: Mapping[str, Any], where: _Where) -> Sweep | None:
         if points_value is not None or "sweep" in data:
             raise where.error("sweep", table, "an empty sweep: give keys with values or bounds")
         return None
-    keys = tuple(table)
-    for key in keys:
-        if key in RESERVED_KEYS:
-            raise where.error(f"sweep.{key}", table[key], f"cannot be swept: {RESERVED_KEYS[key]}")
-    is_lhs = [isinstance(v, dict) for v in table.values()]
-    if any(is_lhs) and not all(is_lhs):
-        raise where.error("sweep", table, "mixes grid lists and { lhs = [low, high] } tables")
-    if not all(is_lhs):
-        for key, values in table.items():
-            if not isinstance(values, list) or not values:
-                raise where.error(f"sweep.{key}", values, "expected a non-empty list of values")
-        if points_value is not None:
-            raise where.error("sweep_points", points_value, "only a Latin hypercube takes it")
-        grid = tuple(tuple(table[key]) for key in keys)
-        return Sweep(keys, grid, None, int(np.prod([len(v) for v in grid])))
-    bounds = []
+    each: dict[str, tuple[Any, ...]] = {}
+    grid: dict[str, tuple[Any, ...]] = {}
+    lhs: dict[str, tuple[float, float, bool]] = {}
     for key, entry in table.items():
-        where.known_keys(entry, ("lhs",), f"sweep.{key}.")
-        low_high = entry.get("lhs")
-        if (
-            not isinstance(low_high, list)
-            or len(low_high) != 2
-            or not all(_is_number(v) for v in low_high)
-            or low_high[0] >= low_high[1]
-        ):
-            raise where.error(f"sweep.{key}.lhs", low_high, "expected [low, high], low < high")
-        bounds.append((float(low_high[0]), float(low_high[1])))
-    points = where.integer(data, "sweep_points", None, minimum=1)
-    return Sweep(keys, None, tuple(bounds), points)
+        label = f"sweep.{key}"
+        if key in RESERVED_KEYS:
+            raise where.error(label, entry, f"cannot be swept: {RESERVED_KEYS[key]}")
+        if isinstance(entry, list):
+            if not entry:
+                raise where.error(label, entry, "expected a non-empty list of values")
+            grid[key] = tuple(entry)
+            continue
+        if not isinstance(entry, dict) or not entry:
+            raise where.error(
+                label, entry, "expected a list of values (grid), or a table with each = [...] "
+                "(one at a time) and/or lhs = [low, high] (Latin hypercube)",
+            )  # fmt: skip
+        where.known_keys(entry, ("each", "lhs", "integer"), f"{label}.")
+        if "each" in entry:
+            values = entry["each"]
+            if not isinstance(values, list) or not values:
+                raise where.error(f"{label}.each", values, "expected a non-empty list of values")
+            each[key] = tuple(values)
+        integer = entry.get("integer", False)
+        if not isinstance(integer, bool):
+            raise where.error(f"{label}.integer", integer, "expected true or false")
+        if "lhs" in entry:
+            low_high = entry["lhs"]
+            if (
+                not isinstance(low_high, list)
+                or len(low_high) != 2
+                or not all(_is_number(v) for v in low_high)
+                or low_high[0] >= low_high[1]
+                or (integer and not all(float(v).is_integer() for v in low_high))
+            ):
+                whole = ", whole numbers (integer = true)" if integer else ""
+                raise where.error(
+                    f"{label}.lhs", low_high, f"expected [low, high], low < high{whole}"
+                )
+            lhs[key] = (float(low_high[0]), float(low_high[1]), integer)
+        elif integer:
+            raise where.error(f"{label}.integer", integer, "only a Latin hypercube takes it")
+    if lhs:
+        lhs_points = where.integer(data, "sweep_points", None, minimum=1)
+    elif points_value is not None:
+        raise where.error("sweep_points", points_value, "only a Latin hypercube takes it")
+    else:
+        lhs_points = 0
+    return Sweep(tuple(table), each, grid, lhs, lhs_points)
+
+
+def _claims(
+    data: Mapping[str, Any],
+    where: _Where,
+    scenarios: Sequence[str],
+    controllers: Sequence[ControllerSpec],
+) -> tuple[Claim, ...]:
+    entries = data.get("claims", [])
+    if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
+        raise where.error("claims", entries, "expected an array of tables ([[claims]])")
+    labels = [c.label for c in controllers]
+    tables = paper_data()["tables"]
+    claims = []
+    for index, entry in enumerate(entries):
+        label = f"claims[{index}]"
+        where.known_keys(entry, CLAIM_KEYS, f"{label}.")
+        for key in ("source", "scenario", "lower", "than"):
+            if not isinstance(entry.get(key), str) or not entry[key]:
+                raise where.error(f"{label}.{key}", entry.get(key), "expected a non-empty string")
+        if entry["scenario"] not in scenarios:
+            raise where.error(
+                f"{label}.scenario",
+                entry["scenario"],
+                f"not a scenario of the campaign {scenarios}",
+            )
+        for key in ("lower", "than"):
+            if entry[key] not in labels:
+                hint = did_you_mean(entry[key], labels)
+                raise where.error(
+                    f"{label}.{key}",
+                    entry[key],
+                    f"not a controller of the campaign{hint}: {labels}",
+                )
+        if labels.index(entry["lower"]) >= labels.index(entry["than"]):
+            raise where.error(
+                f"{label}.lower", entry["lower"],
+                f"must be listed before {entry['than']!r} in controllers (A of the pair)",
+            )  # fmt: skip
+        metrics = entry.get("metrics")
+        if not isinstance(metrics, list) or not metrics:
+            raise where.error(f"{label}.metrics", metrics, "expected a non-empty list of metrics")
+        for metric in metrics:
+            if metric not in METRIC_UNITS:
+                hint = did_you_mean(str(metric), METRIC_UNITS)
+                raise where.error(
+                    f"{label}.metrics", metric, f"unknown metric{hint}; valid: {list(METRIC_UNITS)}"
+                )
+        paper = entry.get("paper", "")
+        if paper:
+            if paper not in tables:
+                hint = did_you_mean(str(paper), tables)
+                raise where.error(f"{label}.paper", paper, f"not a table of paper.toml{hint}")
+            missing = [m for m in metrics if PAPER_METRICS.get(m, m) not in tables[paper]]
+            if missing:
+                raise where.error(f"{label}.paper", paper, f"has no column for {missing}")
+        claims.append(
+            Claim(entry["source"], entry["scenario"], tuple(metrics), entry["lower"],
+                  entry["than"], paper)
+        )  # fmt: skip
+    return tuple(claims)
 
 
 def _check_keys(campaign: Campaign, where: _Where) -> None:
@@ -507,18 +693,20 @@ def _check_keys(campaign: Campaign, where: _Where) -> None:
     sweep = campaign.sweep
     swept: list[tuple[str, Any]] = []
     if sweep is not None:
-        values = sweep.grid if sweep.grid is not None else sweep.bounds or ()
-        for key, options in zip(sweep.keys, values, strict=True):
-            swept += [(key, option) for option in options]
+        for design in (sweep.each, sweep.grid):
+            swept += [(key, value) for key, values in design.items() for value in values]
+        for key, (low, high, integer) in sweep.lhs.items():
+            swept += [(key, int(v) if integer else v) for v in (low, high)]
     for index, (ref, base) in enumerate(
         zip(campaign.scenarios, campaign.base_overrides, strict=True)
     ):
-        trials = [(f"sweep.{key}", key, value) for key, value in swept]
+        trials = [(f"sweep.{key}", {key: value}, value) for key, value in swept]
         for perturbation in campaign.perturbations:
             label = f"perturb.{perturbation.key}"
-            trials += [(label, perturbation.key, v) for v in perturbation.extremes(index)]
-        for label, key, value in trials:
+            trials += [(label, perturbation.settings(v), v) for v in perturbation.extremes(index)]
+        for label, settings, value in trials:
+            overrides = [adapter.override(k, v) for k, v in settings.items()]
             try:
-                adapter.check(ref, [*base, adapter.override(key, value)], campaign.duration)
+                adapter.check(ref, [*base, *overrides], campaign.duration)
             except UvmsError as exc:
                 raise where.error(label, value, str(exc)) from None

@@ -16,6 +16,9 @@ When every resample gives the same value (every d_i equal, say) the interval is 
 value; where BCa is otherwise undefined it is NaN. Every resampling is seeded, so the statistics of
 a table are reproducible.
 
+For the Latin-hypercube points of a sweep, :func:`rank_correlations` gives Spearman's rank
+correlation of every metric with every swept value (its own Holm family).
+
 The rule for runs that did not finish (:data:`RULE`): a sample enters a comparison only
 if both arms ran ``ok`` on it and the metric is finite in both; the diverged and
 failed runs of every arm are counted, and every comparison states how many samples it
@@ -277,3 +280,62 @@ def campaign_statistics(
         "arms": arm_out,
         "comparisons": comparisons,
     }
+
+
+def rank_correlations(
+    rows: Sequence[Mapping[str, Any]],
+    groups: Sequence[tuple[str, str]],
+    points: Mapping[int, Mapping[str, float]],
+    metrics: Sequence[tuple[str, str, str]],
+) -> list[dict[str, Any]]:
+    """Spearman's rank correlation of every metric with every swept value over the LHS runs.
+
+    The runs of one (scenario, controller) group at the Latin-hypercube points, every sample
+    that ran ok with a finite metric, give pairs (swept value, metric); ρ_s and its two-sided
+    p-value are ``scipy.stats.spearmanr``'s, Holm-corrected across this family (every group ×
+    key × metric × joint with at least three runs and neither side constant).
+
+    Args:
+        rows: The campaign's table rows.
+        groups: (scenario, controller label) of every swept controller.
+        points: Latin-hypercube point index → its values (key → value).
+        metrics: (column, metric, joint) of every metric column.
+
+    Returns:
+        One entry per test: scenario, controller, key, metric, joint, column, n, rho,
+        p_value, p_holm, significant.
+    """
+    keys = list(dict.fromkeys(key for values in points.values() for key in values))
+    out: list[dict[str, Any]] = []
+    for scenario, controller in groups:
+        runs = [
+            row
+            for row in rows
+            if row.get("scenario") == scenario
+            and row.get("controller") == controller
+            and row.get("sweep_point") in points
+            and row.get("status") == "ok"
+        ]
+        for key in keys:
+            for column, metric, joint in metrics:
+                pairs = [
+                    (float(points[row["sweep_point"]][key]), float(row[column]))
+                    for row in runs
+                    if row.get(column) is not None and np.isfinite(row[column])
+                ]
+                if len(pairs) < 3:
+                    continue
+                x, y = np.array(pairs).T
+                if np.all(x == x[0]) or np.all(y == y[0]):
+                    continue
+                result = stats.spearmanr(x, y)
+                out.append({
+                    "scenario": scenario, "controller": controller, "key": key,
+                    "metric": metric, "joint": joint, "column": column, "n": len(pairs),
+                    "rho": float(result.statistic), "p_value": float(result.pvalue),
+                })  # fmt: skip
+    adjusted = holm([c["p_value"] for c in out]) if out else np.array([])
+    for entry, p_holm in zip(out, adjusted, strict=True):
+        entry["p_holm"] = float(p_holm)
+        entry["significant"] = bool(p_holm < ALPHA)
+    return out
