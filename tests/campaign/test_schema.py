@@ -168,3 +168,10 @@ def test_arm_names_a_shipped_arm_or_a_file(tmp_path):
     assert any(o.startswith("arm.urdf=") for o in campaign.base_overrides[0])
     with pytest.raises(ModelError, match="--arm no_such_arm: neither a URDF file nor a shipped"):
         load_campaign(path, arm="no_such_arm")
+
+
+def test_a_shipped_name_is_found_beside_a_folder_of_that_name(tmp_path, monkeypatch):
+    """``uvms campaign demo --out demo`` twice: the output folder must not hide the campaign."""
+    (tmp_path / "demo").mkdir()
+    monkeypatch.chdir(tmp_path)
+    assert load_campaign("demo").name == "demo"

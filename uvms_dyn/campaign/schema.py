@@ -43,7 +43,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -312,7 +312,7 @@ def resolve_campaign(path: str | Path) -> Path:
         CampaignError: the file does not exist.
     """
     candidate = Path(path)
-    if not candidate.suffix and not candidate.exists():
+    if not candidate.suffix and not candidate.is_file():  # a folder of that name is no campaign
         candidate = assets.CAMPAIGN_DIR / f"{candidate}.toml"
     if not candidate.is_file():
         shipped = sorted(p.stem for p in assets.CAMPAIGN_DIR.glob("*.toml"))
@@ -517,7 +517,11 @@ def _numbers(value: Any) -> np.ndarray | None:
 
 
 def _perturbation(
-    key: str, entry: Any, scenarios: Sequence[Any], where: _Where, probe: Any
+    key: str,
+    entry: Any,
+    scenarios: Sequence[Any],
+    where: _Where,
+    probe: Callable[[int, str, str], None],
 ) -> Perturbation:
     label = f"perturb.{key}"
     if not isinstance(entry, dict):
