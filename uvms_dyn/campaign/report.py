@@ -123,6 +123,11 @@ def report_markdown(
     return "\n".join(lines) + "\n"
 
 
+def _value(value: Any) -> str:
+    """A swept value as text: a float to 4 significant digits, anything else as it is."""
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
 def _sweep_table(
     keys: Sequence[str], designs: Sequence[str], points: Sequence[Mapping[str, Any]]
 ) -> list[str]:
@@ -130,7 +135,7 @@ def _sweep_table(
     lines = ["", "## Sweep points", "", "| point | design | " + " | ".join(keys) + " |"]
     lines.append("|---" * (len(keys) + 2) + "|")
     for index, (design, point) in enumerate(zip(designs, points, strict=True)):
-        cells = [str(point[key]) if key in point else "–" for key in keys]
+        cells = [_value(point[key]) if key in point else "–" for key in keys]
         lines.append(f"| {index} | {design} | " + " | ".join(cells) + " |")
     return lines
 
