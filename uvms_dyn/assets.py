@@ -15,7 +15,9 @@ path here is ``(DATA_DIR / "X").resolve()``.
 from __future__ import annotations
 
 import sys
+import tomllib
 from pathlib import Path
+from typing import Any
 
 from uvms_dyn.errors import ModelError, did_you_mean
 
@@ -61,6 +63,42 @@ def arm_path(arm: str | Path) -> Path:
         f"--arm {arm}: neither a URDF file nor a shipped arm{did_you_mean(arm, arms)}; "
         f"shipped arms: {sorted(arms)}"
     )
+
+OVERLAY_KEYS = {"sensor": ("noise", "rate_noise", "quantisation"),
+                "simulation": ("control_period", "plant_step")}
+"""The scenario keys an arm's overlay may set (what is not arm data: the sensor and Ts)."""
+
+
+def arm_overlay(urdf: str | Path) -> dict[str, Any]:
+    """The scenario keys that come with an arm: ``<stem>.toml`` beside its URDF, if any.
+
+    The pool-calibrated arm ships its sensor and controller period this way
+    (``urdf/uvms_arm_pool.toml``, written by ``uvms calibrate``); ``--arm`` applies them under
+    the scenario's own keys, before any ``--set``.
+
+    Returns:
+        Dotted scenario key → value (``{"sensor.noise": 0.01, ...}``); empty without a file.
+
+    Raises:
+        ModelError: a malformed overlay, or a key outside :data:`OVERLAY_KEYS`.
+    """
+    path = Path(urdf).with_suffix(".toml")
+    if not path.is_file():
+        return {}
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ModelError(f"{path}: malformed TOML: {exc}") from None
+    keys = {}
+    for table, entries in data.items():
+        for key, value in (entries.items() if isinstance(entries, dict) else [(None, entries)]):
+            if key not in OVERLAY_KEYS.get(table, ()):
+                raise ModelError(
+                    f"{path}: {table}.{key}: an arm's overlay may set only {OVERLAY_KEYS}"
+                )
+            keys[f"{table}.{key}"] = value
+    return keys
+
 
 #: URDFs of example-robot-data used to show that any arm can go underwater,
 #: relative to ``<prefix>/share/example-robot-data/robots``.

@@ -78,6 +78,10 @@ class CampaignError(UvmsError):
     """A campaign file, its output folder or its Dask cluster is invalid or unusable."""
 
 
+class CalibrationError(UvmsError):
+    """A calibration file, its output folder or its stored result is invalid."""
+
+
 class CampaignInterrupted(CampaignError):
     """The user interrupted a campaign (Ctrl-C); every finished run is stored for ``--resume``."""
 

@@ -70,6 +70,7 @@ from .params import (
     scalar,
     weight_matrix,
 )
+from .presets import data_presets
 
 _PAPER_LITERAL_A = ((0.0, 1.0), (0.5, 0.1))
 
@@ -343,4 +344,9 @@ class AsmcPidFat(CompiledLawController):
         self._rho_hat[:] = self.rho_initial
 
 
-register(AsmcPidFat, {"paper": PAPER, "sim": SIM}, default_preset="paper")
+_CODE_PRESETS = {"paper": PAPER, "sim": SIM}
+register(
+    AsmcPidFat,
+    {**_CODE_PRESETS, **data_presets("asmc_pid_fat", _CODE_PRESETS)},
+    default_preset="paper",
+)

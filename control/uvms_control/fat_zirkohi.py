@@ -56,6 +56,7 @@ from .params import (
     scalar,
     weight_matrix,
 )
+from .presets import data_presets
 
 
 @dataclass(frozen=True)
@@ -178,4 +179,9 @@ class FatZirkohi(CompiledLawController):
         self._law.state[:] = 0.0
 
 
-register(FatZirkohi, {"paper": PAPER, "sim": SIM}, default_preset="paper")
+_CODE_PRESETS = {"paper": PAPER, "sim": SIM}
+register(
+    FatZirkohi,
+    {**_CODE_PRESETS, **data_presets("fat_zirkohi", _CODE_PRESETS)},
+    default_preset="paper",
+)

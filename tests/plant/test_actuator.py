@@ -242,7 +242,7 @@ def test_actuator_parameters_check_themselves(changes, message):
 def test_default_actuator_parameters_and_gain():
     params = ActuatorParams()
     assert params.model == ACTUATOR_MODELS[0] == "valve"
-    assert params.names()[0] == "model" and len(params.names()) == 11
+    assert params.names()[0] == "model" and len(params.names()) == 13
     np.testing.assert_allclose(params.gain, 100.0 * 0.25 / (40.0 - 3.0), rtol=1e-15)
     for model in ACTUATOR_MODELS:
         assert ActuatorParams(model=model, deadband=0.0).model == model

@@ -357,7 +357,7 @@ def _actuator_terms(
         u_s = np.clip(U_d[:, i], -p.voltage_max, p.voltage_max)
         dz = np.where(np.abs(u_s) <= p.deadband, 0.0, u_s - p.deadband * np.sign(u_s))
         qd = rates[:, i]
-        friction = p.viscous * qd + p.coulomb * np.tanh(qd / p.velocity_scale)
+        friction = p.friction(qd)
         out["saturation"][:, i] = U_d[:, i] - u_s
         out["deadband"][:, i] = u_s - dz
         out["lag"][:, i] = dz - (tau[:, i] + friction + p.pressure_gain * qd) / lam

@@ -19,10 +19,10 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from uvms_dyn.cli import bounds, campaign, model, reproduce, run, view
+from uvms_dyn.cli import bounds, calibrate, campaign, model, reproduce, run, view
 from uvms_dyn.errors import UvmsError
 
-COMMANDS = (model, run, reproduce, bounds, campaign, view)
+COMMANDS = (model, run, reproduce, bounds, campaign, calibrate, view)
 """The sub-command modules, in the order ``uvms --help`` lists them."""
 
 

@@ -17,16 +17,18 @@ def add_arm_argument(parser: argparse.ArgumentParser) -> None:
 
 
 def arm_overrides(arm: str | None) -> list[str]:
-    """The scenario override of ``--arm`` (none without it).
+    """The scenario overrides of ``--arm`` (none without it): the URDF and its overlay.
 
     Raises:
-        ModelError: not a shipped arm nor a URDF file.
+        ModelError: not a shipped arm nor a URDF file, or a malformed overlay.
     """
     if arm is None:
         return []
     from uvms_dyn import assets
 
-    return [f"arm.urdf={json.dumps(str(assets.arm_path(arm)))}"]
+    path = assets.arm_path(arm)
+    overlay = [f"{key}={json.dumps(value)}" for key, value in assets.arm_overlay(path).items()]
+    return [f"arm.urdf={json.dumps(str(path))}", *overlay]
 
 
 def add_scenario_arguments(parser: argparse.ArgumentParser, prefix: str = "") -> None:

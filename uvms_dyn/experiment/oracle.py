@@ -23,11 +23,12 @@ class PaperUnitsPlant:
     the controlled rows, with the held joints at their hold angle and at rest, is
 
         mass_matrix(η) = (π/180)·S M_cc S  [N m per deg/s²]
-        bias(η, η̇) = S·(b_c + (B_h + c_v) q̇_c + c_c tanh(q̇_c/q̇_s))  [N m]
+        bias(η, η̇) = S·(b_c + B_h q̇_c + f(q̇_c))  [N m]
 
     where B_h q̇ is the valve's hydraulic damping (the part of the valve a static gain
-    τ = λU misses) and c_v, c_c its joint friction (all 0 for the ``ideal`` and ``lag``
-    actuators). Dead time, deadband, saturation and spool lag are not in the model
+    τ = λU misses) and f its joint friction (viscous, Coulomb and stiction,
+    :meth:`~uvms_dyn.plant.actuator.ActuatorParams.friction`; all 0 for the ``ideal`` and
+    ``lag`` actuators). Dead time, deadband, saturation and spool lag are not in the model
     (the oracle compensates the deadband itself).
 
     Args:
@@ -47,12 +48,8 @@ class PaperUnitsPlant:
             self._q[index] = float(arm.joints[index].angle_map.to_joint(angle))
         self._v = np.zeros(arm.nv)
         valve = [p if p.model == "valve" else None for p in plant.actuators.params]
-        linear = [p.pressure_gain + p.viscous if p else 0.0 for p in valve]
-        self._damping = np.array(linear)[self._columns]
-        self._coulomb = np.array([p.coulomb if p else 0.0 for p in valve])[self._columns]
-        self._coulomb_scale = np.array([p.velocity_scale if p else 1.0 for p in valve])[
-            self._columns
-        ]
+        self._valves = [valve[j] for j in self._columns]
+        self._damping = np.array([p.pressure_gain if p else 0.0 for p in self._valves])
 
     def _state(self, eta: np.ndarray, eta_dot: np.ndarray | None) -> None:
         self._q[self._columns] = self._map.to_joint(eta)
@@ -71,5 +68,7 @@ class PaperUnitsPlant:
         self._state(eta, eta_dot)
         bias = self._plant.bias(self._q, self._v)[self._columns]
         rate = self._v[self._columns]
-        friction = self._coulomb * np.tanh(rate / self._coulomb_scale)
+        friction = np.array(
+            [0.0 if p is None else float(p.friction(v)) for p, v in zip(self._valves, rate, strict=True)]
+        )
         return self._signs * (bias + self._damping * rate + friction)

@@ -9,9 +9,11 @@ One model per joint (:data:`ACTUATOR_MODELS`), parameters from the arm's
   T_s ẋ + x = U(t − T_d), τ = λ x.
 * ``valve``: dead time → saturation u_s = clip(U(t − T_d), ±U_max) → deadband
   x* = 0 if |u_s| ≤ U₀ else (u_s − U₀ sgn u_s)/(U_max − U₀) → spool lag
-  T_s ẋ_v + x_v = x* → τ = clip(B_h (K_v x_v − q̇), ±τ_max) − c_v q̇ − c_c tanh(q̇/q̇_s)
-  (viscous and smoothed Coulomb friction). For small speeds and an unsaturated,
-  settled spool, ∂τ/∂U = λ: the valve reduces to the ideal gain, plus the
+  T_s ẋ_v + x_v = x* → τ = clip(B_h (K_v x_v − q̇), ±τ_max) − f(q̇), with the joint
+  friction f(q̇) = c_v q̇ + (c_c + c_s e^(−(q̇/v_s)²)) tanh(q̇/q̇_s) (viscous, smoothed
+  Coulomb, and stiction: a breakaway c_c + c_s at rest that falls to c_c over the Stribeck
+  speed v_s; c_s = 0 by default, :meth:`ActuatorParams.friction`). For small speeds and
+  an unsaturated, settled spool, ∂τ/∂U = λ: the valve reduces to the ideal gain, plus the
   hydraulic damping −B_h q̇ that the ideal model lacks.
 
 State, explicit so that the simulator owns it:
@@ -48,7 +50,10 @@ _MODEL_CODES = {"ideal": 0.0, "lag": 1.0, "valve": 2.0}
 WHOLE_STEP_TOLERANCE = 1e-9
 """A dead time within this many plant steps of a whole number is taken as that number."""
 #: Fields that must be > 0 (every other number must be >= 0).
-_POSITIVE = ("voltage_max", "no_load_speed", "pressure_gain", "torque_max", "velocity_scale")
+_POSITIVE = (
+    "voltage_max", "no_load_speed", "pressure_gain", "torque_max", "velocity_scale",
+    "stribeck_speed",
+)  # fmt: skip
 
 
 @dataclasses.dataclass(frozen=True)
@@ -67,6 +72,9 @@ class ActuatorParams:
         viscous: Viscous joint friction [N m s/rad].
         coulomb: Coulomb joint friction [N m].
         velocity_scale: Speed over which Coulomb friction is smoothed by tanh [rad/s], > 0.
+        stiction: c_s, the breakaway torque's excess over the Coulomb level [N m] (0: none).
+        stribeck_speed: v_s, the speed over which stiction falls off [rad/s], > 0; the
+            breakaway c_c + c_s is reached when v_s is a few times ``velocity_scale``.
 
     Raises:
         InputError: an unknown model, a number that is not finite or is negative
@@ -85,6 +93,8 @@ class ActuatorParams:
     viscous: float = 0.0
     coulomb: float = 0.0
     velocity_scale: float = 0.01
+    stiction: float = 0.0
+    stribeck_speed: float = 0.02
 
     def __post_init__(self) -> None:
         if self.model not in ACTUATOR_MODELS:
@@ -112,6 +122,16 @@ class ActuatorParams:
     def names(cls) -> tuple[str, ...]:
         """The field names, in declaration order."""
         return tuple(spec.name for spec in dataclasses.fields(cls))
+
+    def friction(self, velocity: ArrayLike) -> np.ndarray:
+        """Joint friction f(q̇) [N m] of the valve at speeds q̇ [rad/s], any shape.
+
+        f = c_v q̇ + (c_c + c_s e^(−(q̇/v_s)²)) tanh(q̇/q̇_s) (the module docstring), the
+        numpy twin of :func:`uvms_dyn.plant.kernels.actuator.friction`.
+        """
+        qd = np.asarray(velocity, dtype=float)
+        level = self.coulomb + self.stiction * np.exp(-((qd / self.stribeck_speed) ** 2))
+        return self.viscous * qd + level * np.tanh(qd / self.velocity_scale)
 
     @property
     def gain(self) -> float:
@@ -202,7 +222,7 @@ class ActuatorBank:
         params: Resolved parameters per joint.
         delays: Dead time per joint in plant steps T_d/Δt, float, shape (nv,) (0 for
             ``ideal``; within :data:`WHOLE_STEP_TOLERANCE` of a whole number, that number).
-        packed: Parameters packed for the compiled kernel, shape (nv, 11).
+        packed: Parameters packed for the compiled kernel, shape (nv, ACTUATOR_WIDTH).
     """
 
     def __init__(
@@ -267,6 +287,8 @@ class ActuatorBank:
         row[kernels.A_VISCOUS] = p.viscous
         row[kernels.A_COULOMB] = p.coulomb
         row[kernels.A_VELOCITY_SCALE] = p.velocity_scale
+        row[kernels.A_STICTION] = p.stiction
+        row[kernels.A_STRIBECK_SPEED] = p.stribeck_speed
         return row
 
     @property
@@ -330,8 +352,9 @@ class ActuatorBank:
     def damping(self, state: ArrayLike, command: ArrayLike, velocity: ArrayLike) -> np.ndarray:
         """Actuator damping −∂τ/∂q̇ per joint [N m s/rad], shape (nv,); arguments as :meth:`output`.
 
-        The valve's hydraulic damping B_h (while its torque clip does not bind) plus its
-        viscous friction and the slope of its smoothed Coulomb friction; 0 for ``ideal``
+        The valve's hydraulic damping B_h (while its torque clip does not bind) plus the
+        non-negative part of its friction slope (viscous, and the smoothed Coulomb and
+        stiction level at rest; the falling Stribeck slope is left out); 0 for ``ideal``
         and ``lag`` (:func:`~uvms_dyn.plant.kernels.actuator.damping_into`).
         """
         x = validate.vector("state", state, self.nv)

@@ -57,7 +57,11 @@ _ACTUATOR_ATTRIBUTES = (
     ("friction", "viscous", "viscous", False),
     ("friction", "coulomb", "coulomb", False),
     ("friction", "velocity_scale", "velocity_scale", False),
+    ("friction", "stiction", "stiction", False),
+    ("friction", "stribeck_speed", "stribeck_speed", False),
 )
+ACTUATOR_ATTRIBUTES = _ACTUATOR_ATTRIBUTES
+"""The same table, public for the writer of calibrated arms (``uvms_dyn.calibrate.ship``)."""
 
 
 def _frozen(array: Any) -> np.ndarray:

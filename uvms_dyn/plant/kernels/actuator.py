@@ -1,5 +1,9 @@
 """Hydraulic actuators (ideal gain, lag, valve), per joint: torque, state rate, damping.
 
+The valve's joint friction (:func:`friction`) is viscous plus a smoothed Coulomb term whose
+level rises from c_c to the breakaway c_c + c_s at rest (stiction, a Stribeck peak of width
+v_s): f(q̇) = c_v q̇ + (c_c + c_s e^(−(q̇/v_s)²)) tanh(q̇/q̇_s); c_s = 0 is plain Coulomb.
+
 Layouts and conventions: :mod:`uvms_dyn.plant.kernels`.
 """
 
@@ -20,7 +24,38 @@ A_TORQUE_MAX = 7  # τ_max [N m]
 A_VISCOUS = 8  # [N m s/rad]
 A_COULOMB = 9  # [N m]
 A_VELOCITY_SCALE = 10  # [rad/s]
-ACTUATOR_WIDTH = 11
+A_STICTION = 11  # breakaway above Coulomb c_s [N m]
+A_STRIBECK_SPEED = 12  # v_s [rad/s]
+ACTUATOR_WIDTH = 13
+
+
+@njit(cache=True)
+def friction(actuators, j, qd):
+    """Joint j's friction torque f(q̇) [N m] at speed q̇ [rad/s] (module docstring)."""
+    level = actuators[j, A_COULOMB]
+    stiction = actuators[j, A_STICTION]
+    if stiction > 0.0:
+        ratio = qd / actuators[j, A_STRIBECK_SPEED]
+        level += stiction * np.exp(-ratio * ratio)
+    return actuators[j, A_VISCOUS] * qd + level * np.tanh(qd / actuators[j, A_VELOCITY_SCALE])
+
+
+@njit(cache=True)
+def friction_damping(actuators, j, qd):
+    """The non-negative part of joint j's friction slope ∂f/∂q̇ [N m s/rad] at q̇ [rad/s].
+
+    c_v + (c_c + c_s e^(−(q̇/v_s)²)) sech²(q̇/q̇_s)/q̇_s: every term of ∂f/∂q̇ but the falling
+    Stribeck slope −2 c_s (q̇/v_s²) e^(−(q̇/v_s)²) tanh(q̇/q̇_s) ≤ 0, which is left out so that
+    the damping stays ≥ 0 (see :func:`damping_into`).
+    """
+    level = actuators[j, A_COULOMB]
+    stiction = actuators[j, A_STICTION]
+    if stiction > 0.0:
+        ratio = qd / actuators[j, A_STRIBECK_SPEED]
+        level += stiction * np.exp(-ratio * ratio)
+    scale = actuators[j, A_VELOCITY_SCALE]
+    sech = 1.0 / np.cosh(qd / scale)
+    return actuators[j, A_VISCOUS] + level * sech * sech / scale
 
 
 @njit(cache=True)
@@ -57,11 +92,7 @@ def actuator_into(actuators, state, command, velocity, torque, rate):
             qd = velocity[j]
             tmax = actuators[j, A_TORQUE_MAX]
             hydraulic = actuators[j, A_PRESSURE_GAIN] * (actuators[j, A_NO_LOAD_SPEED] * x - qd)
-            torque[j] = (
-                min(max(hydraulic, -tmax), tmax)
-                - actuators[j, A_VISCOUS] * qd
-                - actuators[j, A_COULOMB] * np.tanh(qd / actuators[j, A_VELOCITY_SCALE])
-            )
+            torque[j] = min(max(hydraulic, -tmax), tmax) - friction(actuators, j, qd)
 
 
 @njit(cache=True)
@@ -69,9 +100,14 @@ def damping_into(actuators, state, command, velocity, out):
     """Write each joint's actuator damping D_j = −∂τ_j/∂q̇_j [N m s/rad] into ``out``, (nv,).
 
     For the valve: the hydraulic damping B_h while the torque clip does not bind, plus the
-    viscous friction c_v and the slope of the smoothed Coulomb friction
-    c_c sech²(q̇/q̇_s)/q̇_s. The ``ideal`` and ``lag`` models have none (0). This is the
-    stiff part of the plant's Jacobian that the Rosenbrock step treats implicitly.
+    non-negative part of the friction slope (:func:`friction_damping`): the viscous c_v and
+    the slope at rest of the smoothed Coulomb and stiction level,
+    (c_c + c_s e^(−(q̇/v_s)²)) sech²(q̇/q̇_s)/q̇_s. The ``ideal`` and ``lag`` models have
+    none (0). This is the stiff part of the plant's Jacobian that the Rosenbrock step treats
+    implicitly. The falling Stribeck slope of stiction (negative damping, ≤ 0) is left out: a
+    W-method keeps its order for any W, and with D ≥ 0 the matrix M + hγD it factors stays
+    positive definite; the left-out part is not stiff for v_s ≳ q̇_s (it is handled
+    explicitly, as every other force).
 
     Args:
         actuators: Parameters, shape (nv, ACTUATOR_WIDTH).
@@ -94,12 +130,8 @@ def damping_into(actuators, state, command, velocity, out):
         qd = velocity[j]
         gain = actuators[j, A_PRESSURE_GAIN]
         hydraulic = gain * (actuators[j, A_NO_LOAD_SPEED] * x - qd)
-        scale = actuators[j, A_VELOCITY_SCALE]
-        sech = 1.0 / np.cosh(qd / scale)
-        out[j] = (
-            (gain if abs(hydraulic) < actuators[j, A_TORQUE_MAX] else 0.0)
-            + actuators[j, A_VISCOUS]
-            + actuators[j, A_COULOMB] * sech * sech / scale
+        out[j] = (gain if abs(hydraulic) < actuators[j, A_TORQUE_MAX] else 0.0) + (
+            friction_damping(actuators, j, qd)
         )
 
 

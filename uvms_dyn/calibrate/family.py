@@ -1,0 +1,209 @@
+"""The model family: a point of the unit cube → the plant, sensor, Ts and reading of one run.
+
+A calibration searches, in unit coordinates, one block per controlled joint (its fitted
+actuator parameters) and one shared block (the sensor and, when the departure is on, the
+scales of the adaptation gains); the reading's discrete options (Ts and the law's
+documented options) are chosen apart. :class:`Setting` is a point in physical values,
+:class:`Family` maps between the two and turns a setting into a
+:class:`~uvms_dyn.calibrate.evaluation.Candidate` run of any scenario and controller.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from uvms_control import preset_params
+
+from uvms_dyn import assets
+from uvms_dyn.calibrate.config import SCALED_GAINS, CalibrationConfig, Parameter, plant_step
+from uvms_dyn.calibrate.evaluation import Candidate
+from uvms_dyn.errors import CalibrationError
+from uvms_dyn.experiment.scenario import load_scenario
+
+SHARED = "shared"
+"""The name of the shared block."""
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One point of the family in physical values.
+
+    Attributes:
+        joints: Per controlled joint, fitted actuator field → value.
+        shared: Shared parameter name → value (the sensor).
+        scales: Departure scale name → factor on the printed gain (empty: the literal gains).
+        reading: Reading option → choice (``control_period`` [s] and the law's options).
+    """
+
+    joints: Mapping[str, Mapping[str, float]]
+    shared: Mapping[str, float]
+    scales: Mapping[str, float] = field(default_factory=dict)
+    reading: Mapping[str, Any] = field(default_factory=dict)
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plain JSON-ready data (loads back with :meth:`from_dict`)."""
+        return {
+            "joints": {j: dict(v) for j, v in self.joints.items()},
+            "shared": dict(self.shared),
+            "scales": dict(self.scales),
+            "reading": dict(self.reading),
+        }
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> Setting:
+        """The setting of :meth:`as_dict`'s data."""
+        return cls(
+            {j: dict(v) for j, v in data["joints"].items()},
+            dict(data["shared"]),
+            dict(data.get("scales", {})),
+            dict(data.get("reading", {})),
+        )
+
+
+class Family:
+    """The family of a calibration file, on its fitted scenario's controlled joints.
+
+    Args:
+        config: The calibration file.
+        departure: Whether the departure scales are fitted (else the literal gains).
+        urdf: The URDF the plant copies (default: the file's ``arm``).
+
+    Raises:
+        CalibrationError: per-joint bounds whose count is not the controlled joints'.
+    """
+
+    def __init__(self, config: CalibrationConfig, departure: bool, urdf: Path | None = None):
+        self.config = config
+        self.departure = departure
+        self.urdf = Path(urdf) if urdf is not None else assets.arm_path(config.arm)
+        scenario = load_scenario(config.scenario, [f"arm.urdf={json.dumps(str(self.urdf))}"])
+        self.joints = tuple(scenario.arm.controlled)
+        for parameter in config.joint_parameters:
+            if len(parameter.low) not in (1, len(self.joints)):
+                raise CalibrationError(
+                    f"{config.path}: joint_parameters.{parameter.name}.bounds: "
+                    f"{len(parameter.low)} pairs for the {len(self.joints)} controlled joints "
+                    f"{list(self.joints)}"
+                )
+        self.shared_parameters: tuple[Parameter, ...] = config.shared_parameters + (
+            config.departure if departure else ()
+        )
+
+    @property
+    def blocks(self) -> dict[str, int]:
+        """Block name → dimension: one per controlled joint, then ``shared`` (if any)."""
+        sizes = {joint: len(self.config.joint_parameters) for joint in self.joints}
+        if self.shared_parameters:
+            sizes[SHARED] = len(self.shared_parameters)
+        return sizes
+
+    def setting(self, units: Mapping[str, Sequence[float]], reading: Mapping[str, Any]) -> Setting:
+        """The setting at unit coordinates ``units`` (block → vector) with a reading."""
+        joints = {
+            joint: {
+                p.name: p.value(units[joint][k], index)
+                for k, p in enumerate(self.config.joint_parameters)
+            }
+            for index, joint in enumerate(self.joints)
+        }
+        shared_units = units.get(SHARED, ())
+        values = {
+            p.name: p.value(u) for p, u in zip(self.shared_parameters, shared_units, strict=True)
+        }
+        shared = {p.name: values[p.name] for p in self.config.shared_parameters}
+        scales = {p.name: values[p.name] for p in self.config.departure if self.departure}
+        return Setting(joints, shared, scales, dict(reading))
+
+    def units(self, setting: Setting) -> dict[str, np.ndarray]:
+        """The unit coordinates of a setting, block → vector (the inverse of :meth:`setting`)."""
+        out = {
+            joint: np.array(
+                [p.unit(setting.joints[joint][p.name], i) for p in self.config.joint_parameters]
+            )
+            for i, joint in enumerate(self.joints)
+        }
+        if self.shared_parameters:
+            values = {**setting.shared, **setting.scales}
+            out[SHARED] = np.array([p.unit(values[p.name]) for p in self.shared_parameters])
+        return out
+
+    def candidate(
+        self,
+        setting: Setting,
+        scenario: str | None = None,
+        controller: str | None = None,
+        extra: Sequence[str] = (),
+    ) -> Candidate:
+        """The run of ``controller`` (default: the fitted one) on ``scenario`` at a setting.
+
+        Args:
+            setting: The plant, sensor, scales and reading.
+            scenario: A shipped scenario name or file (default: the fitted scenario).
+            controller: The controller, run with the file's preset and the setting's reading.
+            extra: More ``key=value`` scenario overrides, applied last.
+        """
+        controller = controller or self.config.controller
+        return Candidate(
+            scenario=scenario or self.config.scenario,
+            overrides=(
+                f"arm.urdf={json.dumps(str(self.urdf))}",
+                f"controllers.names={json.dumps([controller])}",
+                *scenario_overrides(setting, self.config),
+                *(
+                    f"controllers.options.{controller}.{key}={json.dumps(value)}"
+                    for key, value in controller_overrides(setting, controller, self.config).items()
+                ),
+                *extra,
+            ),
+            controller=controller,
+            preset=self.config.preset,
+            actuators=tuple(
+                (joint, tuple(sorted({**self.config.fixed, **values}.items())))
+                for joint, values in setting.joints.items()
+            ),
+        )
+
+
+def scenario_overrides(setting: Setting, config: CalibrationConfig) -> list[str]:
+    """The sensor and Ts of a setting as scenario overrides (``key=value``)."""
+    keys = {p.name: p.key for p in config.shared_parameters}
+    out = [f"{keys[name]}={json.dumps(value)}" for name, value in setting.shared.items()]
+    period = setting.reading.get("control_period")
+    if period is not None:
+        out += [
+            f"simulation.plant_step={json.dumps(plant_step(float(period)))}",
+            f"simulation.control_period={json.dumps(float(period))}",
+        ]
+    return out
+
+
+def controller_overrides(
+    setting: Setting, controller: str, config: CalibrationConfig
+) -> dict[str, Any]:
+    """The parameters of ``controller`` that differ from its literal preset under a setting.
+
+    The reading's options that the controller has, and the printed adaptation gains times
+    the setting's departure scales (a gain the controller lacks is left out).
+    """
+    params = preset_params(controller, config.preset)
+    names = params.names()
+    out: dict[str, Any] = {
+        key: value
+        for key, value in setting.reading.items()
+        if key != "control_period" and key in names
+    }
+    for scale, value in setting.scales.items():
+        gain = SCALED_GAINS[scale]
+        if gain in names:
+            printed = getattr(params, gain)
+            out[gain] = (
+                [float(v) * value for v in printed]
+                if isinstance(printed, tuple)
+                else float(printed) * value
+            )
+    return out
