@@ -69,6 +69,7 @@ class PaperUnitsPlant:
         bias = self._plant.bias(self._q, self._v)[self._columns]
         rate = self._v[self._columns]
         friction = np.array(
-            [0.0 if p is None else float(p.friction(v)) for p, v in zip(self._valves, rate, strict=True)]
-        )
+            [0.0 if p is None else float(p.friction(v))
+             for p, v in zip(self._valves, rate, strict=True)]
+        )  # fmt: skip
         return self._signs * (bias + self._damping * rate + friction)
