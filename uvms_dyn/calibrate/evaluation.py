@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import time
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -75,9 +76,14 @@ def candidate_plant(scenario: Scenario, actuators: JointValues) -> ActuatedPlant
 def evaluate(candidate: Candidate) -> Evaluation:
     """Simulate one candidate and return its row (no artifact).
 
+    The row's ``cpu_time_s`` is the worker's processor time for the run [s]: on a machine
+    shared with other work it measures the cost that the wall time (``wall_time_s``,
+    added by the engine) inflates.
+
     Raises:
         SimulationInterrupted: the run was interrupted (the engine cancels or retries it).
     """
+    began = time.process_time()
     try:
         scenario = load_scenario(candidate.scenario, candidate.overrides)
         plant = candidate_plant(scenario, candidate.actuators)
@@ -87,8 +93,9 @@ def evaluate(candidate: Candidate) -> Evaluation:
     except SimulationInterrupted:
         raise
     except SimulationDiverged as exc:
-        return Evaluation({"status": "diverged", "message": str(exc)})
+        row: dict[str, Any] = {"status": "diverged", "message": str(exc)}
     except UvmsError as exc:
-        return Evaluation({"status": "failed", "message": f"{type(exc).__name__}: {exc}"})
-    row: dict[str, Any] = {"status": "ok", "message": "", **metric_columns(record.metrics)}
-    return Evaluation(row)
+        row = {"status": "failed", "message": f"{type(exc).__name__}: {exc}"}
+    else:
+        row = {"status": "ok", "message": "", **metric_columns(record.metrics)}
+    return Evaluation({**row, "cpu_time_s": time.process_time() - began})

@@ -43,6 +43,9 @@ from uvms_dyn.experiment.provenance import provenance
 
 RESULT = "result.json"
 REPORT = "report.md"
+SESSIONS = "sessions.json"
+"""Wall times and simulation counts of every session that worked on the folder (a killed
+and resumed calibration has several): the result's timing is their sum."""
 
 
 class CalibrationOutcome(NamedTuple):
@@ -120,6 +123,7 @@ def run_calibration(
         **provenance(config.seed, list(command) if command is not None else None),
         "jobs": workers,
     }
+    result["timing"] = _sessions(directory, result)
     result["command"] = canonical_command(config, workers)
     stored = stored_result(result, config, urdf)
     result["stored"] = stored
@@ -195,6 +199,29 @@ def _stages(config: CalibrationConfig, urdf: Path, runner: Runner) -> dict[str, 
     }
 
 
+def _sessions(directory: Path, result: dict[str, Any]) -> dict[str, Any]:
+    """Add this session to ``DIR/sessions.json``; the timing summed over the sessions.
+
+    A session that only read stored rows (a resume after everything finished) adds nothing.
+    """
+    path = directory / SESSIONS
+    sessions = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else []
+    if result["evaluations"]["simulated"] > 0:
+        sessions.append(
+            {**result["timing"], "simulated": result["evaluations"]["simulated"],
+             "jobs": result["provenance"]["jobs"], "date": result["provenance"]["date"]}
+        )  # fmt: skip
+        _write_atomic(path, json.dumps(sessions, indent=2) + "\n")
+    if not sessions:
+        return {**result["timing"], "sessions": 0}
+    return {
+        "fit_seconds": sum(s["fit_seconds"] for s in sessions),
+        "total_seconds": sum(s["total_seconds"] for s in sessions),
+        "sessions": len(sessions),
+        "simulated": sum(s["simulated"] for s in sessions),
+    }
+
+
 def canonical_command(config: CalibrationConfig, jobs: int) -> str:
     """The command that reproduces the calibration (the file relative to the checkout)."""
     root = assets.PACKAGE_DIR.parent
@@ -227,7 +254,7 @@ def stored_result(result: dict[str, Any], config: CalibrationConfig, urdf: Path)
         "revision": result["provenance"]["git_revision"],
         "objective": result["best"]["objective"],
         "evaluations": result["evaluations"]["total"],
-        "simulated": result["evaluations"]["simulated"],
+        "simulated": result["timing"].get("simulated", result["evaluations"]["simulated"]),
         "fit_minutes": result["timing"]["fit_seconds"] / 60.0,
         "jobs": result["provenance"]["jobs"],
         "fit": {"count": fit_table["count"], "within": fit_table["within"]},

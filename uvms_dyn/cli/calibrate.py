@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from pathlib import Path
 from typing import Any
@@ -33,6 +34,8 @@ def execute(args: argparse.Namespace) -> int:
     from uvms_dyn.calibrate import run_calibration
 
     out = args.out or f"calibration_{Path(args.file).stem}"
+    # A kill (SIGTERM) stops like Ctrl-C: the cluster is closed and the store stays whole.
+    signal.signal(signal.SIGTERM, _interrupted)
     try:
         outcome = run_calibration(
             args.file, out, jobs=args.jobs, resume=args.resume, arm=args.arm,
@@ -57,3 +60,7 @@ def execute(args: argparse.Namespace) -> int:
     for path in outcome.shipped:
         print(f"wrote {path}")
     return 0
+
+
+def _interrupted(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
