@@ -31,6 +31,7 @@ import numpy as np
 from uvms_control import preset_params
 
 from uvms_dyn.analysis import fits
+from uvms_dyn.analysis.lyapunov import FAT_CONTROLLERS, LyapunovTrace, lyapunov
 from uvms_dyn.analysis.uncertainty import GROUPS, TERM_NAMES, TERMS, Decomposition, decompose
 from uvms_dyn.errors import ControllerError, InputError, RunRecordError
 from uvms_dyn.experiment.record import jsonable
@@ -161,6 +162,8 @@ class BoundsAnalysis:
         t: Sample times of the run [s], shape (N,).
         H_hat: The controller's Ĥ, shape (N, n) (NaN when it has none).
         rho_hat: The controller's ρ̂, shape (N, n) (NaN when it has none).
+        lyapunov: V of eq. 21 over the window for the FAT controllers
+            (:mod:`uvms_dyn.analysis.lyapunov`), else None.
     """
 
     scenario: str
@@ -179,6 +182,7 @@ class BoundsAnalysis:
     t: np.ndarray
     H_hat: np.ndarray
     rho_hat: np.ndarray
+    lyapunov: LyapunovTrace | None = None
 
     def windowed_H_true(self) -> np.ndarray:
         """H_true over the window, shape (N_w, n): what the best fits approximate."""
@@ -241,6 +245,15 @@ class BoundsAnalysis:
                 "held_joints": list(self.decomposition.held_joints),
                 "actuator_models": list(self.decomposition.actuator_models),
             },
+            "lyapunov": None
+            if self.lyapunov is None
+            else {
+                "definition": "V of eq. 21; P* = best fit of H_true on the controller's basis "
+                "over the window, rho* = its peak |eps_m| (docs/calibration.md)",
+                "P_star": self.lyapunov.P_star,
+                "rho_star": self.lyapunov.rho_star,
+                **self.lyapunov.rises(),
+            },
         }
         return jsonable(data)
 
@@ -271,10 +284,21 @@ def default_transient(record: Any) -> float:
 
 
 def controller_basis(record: Any) -> tuple[int, float] | None:
-    """(m, ω) of the run's FAT controller, or None for a controller without one.
+    """(m, ω) of the run's FAT controller, or None for a controller without one."""
+    params = controller_params(record)
+    if not hasattr(params, "omega") or not hasattr(params, "m"):
+        return None
+    return int(params.m), float(params.omega)
 
-    The parameters are the recorded preset's, or, for ``"custom"``, the scenario's
-    preset and overrides of that controller.
+
+def controller_params(record: Any) -> Any:
+    """The run's controller parameters.
+
+    They are the recorded preset's, or, for ``"custom"``, the scenario's preset and
+    overrides of that controller.
+
+    Raises:
+        RunRecordError: parameters the controller rejects.
     """
     preset = str(record.provenance.get("preset", "")) if record.provenance else ""
     options = record.scenario.get("controllers", {}).get("options", {}).get(record.controller, {})
@@ -288,9 +312,7 @@ def controller_basis(record: Any) -> tuple[int, float] | None:
         raise RunRecordError(
             f"{record.path or 'run record'}: controller parameters: {exc}"
         ) from None
-    if not hasattr(params, "omega") or not hasattr(params, "m"):
-        return None
-    return int(params.m), float(params.omega)
+    return params
 
 
 def analyse(
@@ -338,6 +360,9 @@ def analyse(
     online = bound_statistics(t, H_true, H_hat, rho_hat, window) if has_estimates else None
     floor = None if basis is None else fits.fit_time_basis(t, H_true, *basis, window)
     eta, eta_dot = np.asarray(record.eta, dtype=float), np.asarray(record.eta_dot, dtype=float)
+    trace = None
+    if basis is not None and record.controller in FAT_CONTROLLERS:
+        trace = lyapunov(record, H_true, window, basis)
     return BoundsAnalysis(
         scenario=str(record.scenario.get("name", "")),
         controller=str(record.controller),
@@ -358,4 +383,5 @@ def analyse(
         t=t,
         H_hat=H_hat,
         rho_hat=rho_hat,
+        lyapunov=trace,
     )

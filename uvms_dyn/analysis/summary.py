@@ -46,6 +46,18 @@ def summary_text(analysis: BoundsAnalysis) -> str:
     ):
         lines.append(f"{label:<34}" + "".join(f"{name:>18}" for name in names))
     row("closure error (relative)", analysis.decomposition.closure_error(), ".1e")
+    if analysis.lyapunov is not None:
+        rises = analysis.lyapunov.rises()
+        joint, total = rises["per_joint"], rises["total"]
+        row("V eq. 21: fraction rising", joint["fraction_rising"], ".3f")
+        row("V eq. 21: largest rise / V", joint["largest_relative_rise"], ".2e")
+        row("V eq. 21: total rise / V(start)", joint["total_rise_over_start"], ".2e")
+        lines.append(
+            f"V eq. 21 summed over the joints: rises at {total['fraction_rising']:.1%} of the "
+            f"samples, largest rise {total['largest_relative_rise']:.2e} of V, total rise "
+            f"{total['total_rise_over_start']:.2e} of V(start); V {total['V_start']:.4g} -> "
+            f"{total['V_end']:.4g}"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -65,6 +77,10 @@ def bounds_row(scenario: str, label: str, analysis: BoundsAnalysis, diverged: bo
     w, m = sweep.best()
     state = analysis.state_sweeps["own_state"]
     mark = " (diverged)" if diverged else ""
+    rising = "—"
+    if analysis.lyapunov is not None:
+        total = analysis.lyapunov.rises()["total"]
+        rising = f"{total['fraction_rising']:.2f} ({total['total_rise_over_start']:.2g})"
     return (
         f"| `{scenario}` | `{label}`{mark} | {analysis.window[0]:g}-{analysis.window[1]:g} "
         f"| {_cells(analysis.rms_H_true())} "
@@ -72,13 +88,13 @@ def bounds_row(scenario: str, label: str, analysis: BoundsAnalysis, diverged: bo
         f"| {_cells(None if online is None else online.fraction_bounded, 2)} "
         f"| {floor} | {_cells(sweep.rms[w, m])} ({sweep.orders[m]}, {sweep.omegas[w]:.3g}) "
         f"| {_cells(state.rms[0, -1])} ({state.orders[-1]}) "
-        f"| {', '.join(analysis.dominant_groups())} |"
+        f"| {', '.join(analysis.dominant_groups())} | {rising} |"
     )
 
 
 def unanalysed_row(scenario: str, label: str, reason: str) -> str:
     """The report's table row of a run that could not be analysed, and why."""
-    return f"| `{scenario}` | `{label}` | not analysed: {reason} |||||||"
+    return f"| `{scenario}` | `{label}` | not analysed: {reason} ||||||||"
 
 
 def bounds_markdown(rows: Sequence[str]) -> str:
@@ -92,12 +108,15 @@ def bounds_markdown(rows: Sequence[str]) -> str:
         "|ε| <= ρ̂; the best-fit floor (RMS of the least-squares residual of H on the "
         "controller's own basis φ(sin ωt), the best any fixed coefficients can do); the best "
         "RMS over the sweep of φ(sin ωt) (m <= 12, several ω) and on the normalised own angle "
-        "and rate ('own_state'); the eq. 5 term group with the largest RMS. Details and "
-        "figures: `bounds/<scenario>/<method>/`.",
+        "and rate ('own_state'); the eq. 5 term group with the largest RMS; for the FAT "
+        "controllers, the fraction of samples at which V of eq. 21 (summed over the joints; "
+        "P* the best fit, ρ* its peak error) rises, and its total rise over V at the window's "
+        "start. Details and figures: `bounds/<scenario>/<method>/`.",
         "",
         "| scenario | method | window [s] | RMS H | RMS H − Ĥ | fraction \\|ε\\| <= ρ̂ "
-        "| floor RMS (m, ω) | best φ(sin ωt) RMS (m, ω) | 'own_state' RMS (m) | dominant |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| floor RMS (m, ω) | best φ(sin ωt) RMS (m, ω) | 'own_state' RMS (m) | dominant "
+        "| V rising (total rise/V0) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
         *rows,
     ]
     return "\n".join(lines) + "\n"

@@ -278,9 +278,12 @@ def load_config(path: str | Path) -> CalibrationConfig:
     candidate = Path(scenario)
     if not candidate.is_absolute() and (path.parent / candidate).is_file():
         scenario = str((path.parent / candidate).resolve())
-    controller, comparison = fit.text("controller", "asmc_pid_fat"), fit.text("comparison", "")
+    controller = fit.text("controller", "asmc_pid_fat")
+    comparison = fit.data.get("comparison", "")
+    if not isinstance(comparison, str):
+        raise fit.error("comparison", comparison, "expected a controller name or \"\"")
     preset = fit.text("preset", "paper")
-    for name in (controller, comparison):
+    for name in (controller, comparison) if comparison else (controller,):
         try:
             preset_params(name, preset)
         except UvmsError as exc:
@@ -299,6 +302,9 @@ def load_config(path: str | Path) -> CalibrationConfig:
         raise joints_table.error("(table)", {}, "expected at least one fitted joint parameter")
     shared_table = top.sub("shared_parameters")
     shared_parameters = tuple(_parameter(shared_table, name, True) for name in shared_table.data)
+    for parameter in shared_parameters:
+        if not parameter.key:
+            raise shared_table.error(f"{parameter.name}.key", "", f"expected one of {SHARED_KEYS}")
     departure_table = top.sub("departure")
     departure_table.only(SCALES)
     departure = tuple(_parameter(departure_table, n, True) for n in departure_table.data)

@@ -24,20 +24,21 @@ from __future__ import annotations
 import hashlib
 import json
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NamedTuple
 
 from uvms_dyn import assets
 from uvms_dyn.calibrate import identifiability, report, ship
 from uvms_dyn.calibrate.config import CalibrationConfig, load_config
+from uvms_dyn.calibrate.evaluation import Candidate, evaluate
 from uvms_dyn.calibrate.family import Family, controller_overrides, scenario_overrides
 from uvms_dyn.calibrate.fit import fit
 from uvms_dyn.calibrate.objective import fitted_targets, residuals
 from uvms_dyn.calibrate.runner import Runner
 from uvms_dyn.calibrate.screening import screen
 from uvms_dyn.calibrate.validation import validate
-from uvms_dyn.campaign.engine import dask_client
+from uvms_dyn.campaign.engine import Evaluation, dask_client
 from uvms_dyn.campaign.store import ResultStore, _write_atomic
 from uvms_dyn.experiment.provenance import provenance
 
@@ -88,6 +89,7 @@ def run_calibration(
     ship_files: bool = True,
     progress: bool | None = None,
     command: Sequence[str] | None = None,
+    evaluate: Callable[[Candidate], Evaluation] = evaluate,
 ) -> CalibrationOutcome:
     """Run every stage of a calibration (module docstring).
 
@@ -101,6 +103,8 @@ def run_calibration(
         progress: Progress bar on stderr (default: when stderr is a terminal).
         command: The command line recorded in the provenance (default: rebuilt from the
             arguments).
+        evaluate: The evaluation function run in the workers (default: the simulation;
+            the tests hand in a toy with a known optimum).
 
     Raises:
         CalibrationError: a bad calibration file.
@@ -114,7 +118,7 @@ def run_calibration(
     workers = jobs
     with dask_client(jobs) as client:
         workers = len(client.scheduler_info()["workers"])
-        runner = Runner(client, store, progress)
+        runner = Runner(client, store, progress, evaluate)
         try:
             result = _stages(config, urdf, runner)
         finally:

@@ -12,14 +12,14 @@ shows the stage and the best objective so far.
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from distributed import Client
 from tqdm import tqdm
 
 from uvms_dyn.calibrate.evaluation import Candidate, evaluate
-from uvms_dyn.campaign.engine import Task, run_tasks
+from uvms_dyn.campaign.engine import Evaluation, Task, run_tasks
 from uvms_dyn.campaign.store import ResultStore
 
 
@@ -30,6 +30,8 @@ class Runner:
         client: The Dask client.
         store: The calibration's store.
         progress: Show the progress bar (default: when stderr is a terminal).
+        evaluate: The evaluation function (a module-level ``evaluate(candidate) ->
+            Evaluation``): the simulation by default, a toy in the tests.
 
     Attributes:
         evaluations: Candidates asked for so far (repeats included).
@@ -37,8 +39,14 @@ class Runner:
         seconds: Wall time spent in :meth:`rows` [s].
     """
 
-    def __init__(self, client: Client, store: ResultStore, progress: bool | None = None):
-        self.client, self.store = client, store
+    def __init__(
+        self,
+        client: Client,
+        store: ResultStore,
+        progress: bool | None = None,
+        evaluate: Callable[[Candidate], Evaluation] = evaluate,
+    ):
+        self.client, self.store, self.evaluate = client, store, evaluate
         self.bar = tqdm(
             desc="calibrate", unit="run", disable=None if progress is None else not progress,
             dynamic_ncols=True,
@@ -59,7 +67,7 @@ class Runner:
         for candidate in candidates:
             unique.setdefault(candidate.key(), candidate)
         tasks = [Task(key, {"stage": stage}, c) for key, c in unique.items()]
-        tally = run_tasks(self.client, tasks, evaluate, self.store, progress=False)
+        tally = run_tasks(self.client, tasks, self.evaluate, self.store, progress=False)
         self.simulated += tally.total - tally.skipped
         rows = {key: self.store.read(key) for key in unique}
         self.evaluations += len(candidates)

@@ -27,11 +27,12 @@ def add_parser(commands: Any) -> None:
 
 def execute(args: argparse.Namespace) -> int:
     """Run the experiments, write the report folder, print the report."""
+    from uvms_dyn.reproduce.experiments import methods_for_arm
     from uvms_dyn.reproduce.report import reproduce
 
     text, _ = reproduce(
         args.out, quick=args.quick, force=args.force, jobs=args.jobs,
-        overrides=arm_overrides(args.arm),
+        overrides=arm_overrides(args.arm), methods=methods_for_arm(args.arm),
     )  # fmt: skip
     print(text)
     print(f"report written to {Path(args.out) / 'report.md'}")

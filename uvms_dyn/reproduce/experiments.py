@@ -16,6 +16,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from uvms_control import registered
+
 from uvms_dyn.errors import SimulationDiverged
 from uvms_dyn.experiment.loop import simulate
 from uvms_dyn.experiment.record import RunRecord, write_run
@@ -56,6 +58,25 @@ METHODS = (
 )
 """What ``uvms reproduce`` runs: the proposed and comparison methods with the paper's literal
 gains and with the documented "sim" preset, and the baselines with their defaults."""
+
+
+
+def methods_for_arm(arm: str | None) -> tuple[Method, ...]:
+    """:data:`METHODS`, plus both FAT methods with the preset named like the arm, if any.
+
+    The pool-calibrated arm (``--arm pool``) comes with presets ``pool`` of the proposed and
+    comparison methods (written by ``uvms calibrate``); they run beside the others.
+    """
+    if arm is None:
+        return METHODS
+    name = Path(str(arm)).stem.removeprefix("uvms_arm_")
+    extra = tuple(
+        Method(controller, name)
+        for controller in (PROPOSED, COMPARISON)
+        if name in registered(controller).presets
+    )
+    return METHODS + extra if len(extra) == 2 else METHODS
+
 
 PAGE_METHODS = (Method(PROPOSED, "sim"), Method(COMPARISON, "sim"))
 """Runs of ``uvms reproduce`` that get a standalone playback page (a few MB each)."""

@@ -64,6 +64,17 @@ def report_markdown(
         "scenario files and controller presets recorded in each run's `scenario.toml`.",
         "",
     ]
+    fitted = sorted(
+        {m.preset for m in methods if m.controller == PROPOSED and m.preset not in ("paper", "sim")}
+    )
+    if fitted:
+        lines += [
+            f"Also run: both methods with the preset(s) {', '.join(f'`{p}`' for p in fitted)}, "
+            "the literal gains with the reading fitted together with the calibrated arm "
+            "(`uvms calibrate`, docs/calibration.md); that fit used Tables 4 and 5 of the "
+            "proposed method only, so Tables 2, 3 and every [17] column are held out.",
+            "",
+        ]
     if quick:
         lines += ["**QUICK MODE: shortened runs, a smoke test; these are not results.**", ""]
     lines.append("Runs:")

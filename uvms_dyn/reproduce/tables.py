@@ -63,7 +63,8 @@ TABLES = (
         (
             ("mate", "mate_deg", "MATE", "deg"),
             ("sde", "sde_deg", "SDE", "deg"),
-            ("lag_time", "lag_time_s", "Motion lag time", "s"),
+            ("lag_time", "lag_time_s", "Motion lag time (sine fit)", "s"),
+            ("lag_time", "reversal_dwell_s", "Motion lag time (reversal dwell)", "s"),
         ),
     ),
     TableSpec(
