@@ -198,7 +198,10 @@ def test_compiled_sample_with_stiction_matches_the_python_rosenbrock_substeps():
     for k, command in enumerate(commands):
         y_compiled[:] = y
         fifo_compiled = fifo.copy()
-        compiled.advance(y_compiled, command, fifo_compiled, currents, substeps)
+        result = compiled.advance(y_compiled, command, fifo_compiled, currents, substeps)
+        # the torque inside the compiled plant is the actuator's own (a stale compiled cache
+        # of the kernels that call the actuator kernel would miss the stiction here)
+        np.testing.assert_allclose(result.torque, plant.torque(y, result.delayed), rtol=1e-12)
         for _ in range(substeps):
             y = rosenbrock_step(
                 plant.derivative, plant.stiff_part, 0.0, y, h, fifo.push(command)

@@ -2,11 +2,13 @@
 
 Each restart draws its start uniformly in [0.15, 0.85] of every unit axis (seeded by the
 file's seed and the restart's index) and runs ``generations`` generations of
-:class:`~uvms_dyn.calibrate.search.BlockSearch`, the best run (lowest total objective) of
-the restart being its result. The discrete search then evaluates, at the best run so far,
-every other choice of each reading option (one option changed at a time); if one improves
-the objective, it is adopted and one more restart refines the continuous parameters from
-the best point with half the initial step, for ``discrete_rounds`` rounds at most.
+:class:`~uvms_dyn.calibrate.search.BlockSearch`: a generation that varies every joint's
+block together and one that varies the shared block, in turn (:data:`SHARED_EVERY`); the
+best run (lowest total objective) of the restart is its result. The discrete search then
+evaluates, at the best run so far, every other choice of each reading option (one option
+changed at a time); if one improves the objective, it is adopted and one more restart
+refines the continuous parameters from the best point with half the initial step, for
+``discrete_rounds`` rounds at most.
 """
 
 from __future__ import annotations
@@ -26,6 +28,8 @@ from uvms_dyn.calibrate.search import BlockSearch
 
 START_MARGIN = 0.15
 """Restarts start uniformly in [margin, 1 − margin] of every unit axis."""
+SHARED_EVERY = 2
+"""Every second generation varies the shared block (the others vary the joints)."""
 
 
 @dataclass
@@ -127,16 +131,18 @@ def restart(
     history = []
     evaluations = 0
     for generation in range(optimizer.generations):
-        points = search.ask()
+        shared = SHARED in search.strategies and generation % SHARED_EVERY == SHARED_EVERY - 1
+        points = search.ask([SHARED] if shared else list(family.joints))
         settings = [family.setting(point, reading) for point in points]
         evaluated = evaluate_settings(settings, family, runner, targets, label)
         evaluations += len(evaluated)
-        objectives: dict[str, list[float]] = {
-            joint: [float(e.objectives[i]) for e in evaluated]
-            for i, joint in enumerate(family.joints)
-        }
-        if SHARED in search.strategies:
-            objectives[SHARED] = [e.objective for e in evaluated]
+        if shared:
+            objectives = {SHARED: [e.objective for e in evaluated]}
+        else:
+            objectives = {
+                joint: [float(e.objectives[i]) for e in evaluated]
+                for i, joint in enumerate(family.joints)
+            }
         search.tell(points, objectives)
         for e in evaluated:
             if best is None or e.objective < best.objective:

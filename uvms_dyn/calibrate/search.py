@@ -1,12 +1,14 @@
-"""The search: one CMA-ES per block, every block asked for the same population.
+"""The search: one CMA-ES per block, the joint blocks asked together, the shared one apart.
 
-The joints nearly decouple (each joint's actuator mostly moves its own metrics), so a
-generation is one population of P runs in which run i combines member i of every block:
-a CMA-ES per controlled joint, told that joint's own objective (Σ r² over its metrics),
-and one for the shared block (the sensor, the departure scales), told the run's total.
-Each run thus serves every block at once: P runs per generation instead of P per block.
-The strategies are pycma's ``CMAEvolutionStrategy`` in the unit cube (its bound
-handling), each seeded, so a search is deterministic given the objectives it is told.
+The joints nearly decouple (each joint's actuator mostly moves its own metrics), so in a
+*joint generation* one population of P runs combines member i of every joint's CMA-ES in
+run i, each strategy told its own joint's objective (Σ r² over that joint's metrics): P runs
+serve every joint at once. The shared block (the sensor, the departure scales) moves all the
+joints, so it varies in its own *shared generations*, told the runs' total, while every joint
+sits at its strategy's mean; in a joint generation the shared block sits at its mean. Each
+strategy is thus told objectives that vary only with its own parameters. The strategies are
+pycma's ``CMAEvolutionStrategy`` in the unit cube (its bound handling), each seeded, so a
+search is deterministic given the objectives it is told.
 """
 
 from __future__ import annotations
@@ -48,18 +50,24 @@ class BlockSearch:
             )
         self.population = population
 
-    def ask(self) -> list[Point]:
-        """This generation's runs: member i of every block, for i < P."""
-        asked = {name: es.ask() for name, es in self.strategies.items()}
+    def ask(self, blocks: Sequence[str]) -> list[Point]:
+        """This generation's runs: member i of every block in ``blocks``, the others' means."""
+        asked = {name: self.strategies[name].ask() for name in blocks}
+        means = self.mean()
         return [
-            {name: np.asarray(members[i], dtype=float) for name, members in asked.items()}
+            {
+                name: np.asarray(asked[name][i], dtype=float) if name in asked else means[name]
+                for name in self.strategies
+            }
             for i in range(self.population)
         ]
 
     def tell(self, points: Sequence[Point], objectives: Mapping[str, Sequence[float]]) -> None:
-        """Tell every block the objectives of the runs it was asked for, in ask order."""
-        for name, es in self.strategies.items():
-            es.tell([point[name] for point in points], [float(f) for f in objectives[name]])
+        """Tell each block of ``objectives`` (those asked) its runs' objectives, in ask order."""
+        for name, values in objectives.items():
+            self.strategies[name].tell(
+                [point[name] for point in points], [float(f) for f in values]
+            )
 
     def mean(self) -> Point:
         """Each block's current mean (unit coordinates)."""

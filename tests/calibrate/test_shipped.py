@@ -1,0 +1,89 @@
+"""The shipped pool-calibrated arm, overlay and presets are the stored calibration result."""
+
+from __future__ import annotations
+
+import difflib
+import json
+
+import pytest
+from uvms_control import preset_params, registered
+
+from uvms_dyn import assets
+from uvms_dyn.calibrate import ship
+from uvms_dyn.calibrate.config import READING_OPTIONS, SCALED_GAINS
+from uvms_dyn.cli.common import arm_overrides
+from uvms_dyn.errors import ControllerError, ModelError
+from uvms_dyn.experiment.scenario import load_scenario
+
+RESULT = ship.result_path("pool")
+
+
+@pytest.fixture(scope="module")
+def result():
+    return ship.load_result(RESULT)
+
+
+def test_the_shipped_files_are_the_stored_calibration_result(result):
+    for path, text in ship.shipped_files(result).items():
+        assert path.is_file(), f"{path} is missing: run uvms calibrate calibration/pool.toml"
+        assert path.read_text(encoding="utf-8") == text, f"{path} differs from {RESULT}"
+
+
+def test_the_pool_arm_changes_only_actuator_values_of_the_shipped_arm():
+    base = assets.SHIPPED_ARM.read_text(encoding="utf-8").splitlines()
+    pool = (assets.URDF_DIR / "uvms_arm_pool.urdf").read_text(encoding="utf-8").splitlines()
+    changed = [
+        line for line in difflib.ndiff(base, pool) if line.startswith(("- ", "+ "))
+    ]
+    body = [line for line in changed if line[2:].lstrip().startswith("<")]
+    tags = ("<voltage ", "<dead_time ", "<spool ", "<valve ", "<friction ", "<limit ")
+    assert body and all(line[2:].lstrip().startswith(tags) for line in body)
+
+
+def test_the_pool_presets_differ_from_paper_only_in_the_fitted_reading(result):
+    allowed = set(READING_OPTIONS) | set(SCALED_GAINS.values())
+    for controller in result["presets"]:
+        pool, paper = preset_params(controller, "pool"), preset_params(controller, "paper")
+        differing = {name for name in paper.names() if getattr(pool, name) != getattr(paper, name)}
+        assert differing <= allowed, controller
+    assert "pool" in registered("asmc_pid_fat").presets
+    assert "pool" in registered("fat_zirkohi").presets
+
+
+def test_arm_pool_brings_its_overlay_under_the_scenario_keys(result):
+    overrides = arm_overrides("pool")
+    assert overrides[0] == f"arm.urdf={json.dumps(str(assets.URDF_DIR / 'uvms_arm_pool.urdf'))}"
+    scenario = load_scenario("paper_step1", overrides)
+    for key, value in result["scenario_keys"].items():
+        table, name = key.split(".")
+        assert getattr(getattr(scenario, table), name) == value
+    joints = scenario.arm.model.joints
+    for joint, values in result["actuators"].items():
+        actuator = joints[scenario.arm.model.joint_index(joint)].actuator
+        assert {k: getattr(actuator, k) for k in values} == values
+
+
+def test_an_overlay_may_set_only_the_sensor_and_the_controller_period(tmp_path):
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(assets.SHIPPED_ARM.read_text())
+    (tmp_path / "arm.toml").write_text("[sensor]\nnoise = 0.02\n[simulation]\nduration = 5.0\n")
+    with pytest.raises(ModelError, match=r"arm.toml: simulation.duration: an arm's overlay"):
+        assets.arm_overlay(urdf)
+    (tmp_path / "arm.toml").write_text("[sensor]\nnoise = 0.02\n")
+    assert assets.arm_overlay(urdf) == {"sensor.noise": 0.02}
+    assert arm_overrides(str(urdf))[1:] == ["sensor.noise=0.02"]
+
+
+def test_a_data_preset_with_an_unknown_base_is_refused(tmp_path, monkeypatch):
+    from uvms_control import presets
+    from uvms_control.asmc_pid_fat import PAPER
+
+    monkeypatch.setattr(presets, "PRESET_DIR", tmp_path)
+    (tmp_path / "mine.toml").write_text('[asmc_pid_fat]\nbase = "nope"\nlambda1 = 1.0\n')
+    with pytest.raises(ControllerError, match=r"mine.toml: \[asmc_pid_fat\] base = 'nope'"):
+        presets.data_presets("asmc_pid_fat", {"paper": PAPER})
+    (tmp_path / "mine.toml").write_text('[asmc_pid_fat]\nbase = "paper"\nlambda1 = 2.0\n')
+    assert presets.data_presets("asmc_pid_fat", {"paper": PAPER})["mine"].lambda1 == 2.0
+    (tmp_path / "mine.toml").write_text('[asmc_pid_fat]\nbase = "paper"\nlambda9 = 2.0\n')
+    with pytest.raises(ControllerError, match=r"mine.toml: \[asmc_pid_fat\]: .*lambda9"):
+        presets.data_presets("asmc_pid_fat", {"paper": PAPER})
