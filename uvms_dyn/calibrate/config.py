@@ -4,31 +4,39 @@
 
     name = "pool"
     seed = 7
-    [fit]                     # the fitted experiment and the law whose reading is fitted
-    scenario = "paper_sine"   controller = "asmc_pid_fat"   preset = "paper"
-    comparison = "fat_zirkohi"   lag_metric = "reversal_dwell_s"   arm = "uvms_arm"
+    [fit]                       # the fitted experiment and the law whose reading is fitted
+    scenario = "paper_sine"
+    controller = "asmc_pid_fat"
+    preset = "paper"
+    comparison = "fat_zirkohi"  # given the same reading, reported, never fitted
+    lag_metric = "reversal_dwell_s"
+    arm = "uvms_arm"
     held_out = ["paper_step1", "paper_step2"]
-    [fixed]                   # actuator values set on every controlled joint, not fitted
+    [fixed]                     # actuator values set on every controlled joint, not fitted
     velocity_scale = 0.002
-    [joint_parameters]        # fitted per controlled joint
+    [joint_parameters]          # fitted per controlled joint
     no_load_speed = { bounds = [0.05, 1.0], scale = "log" }
-    stiction = { bounds = [[0, 15], [0, 75], [0, 35], [0, 12]] }   # per-joint bounds
-    [shared_parameters]       # fitted, one value for the run, under a scenario key
+    stiction = { bounds = [[0, 15], [0, 75], [0, 35], [0, 12]] }   # one pair per joint
+    [shared_parameters]         # fitted once, under a scenario key
     rate_noise = { key = "sensor.rate_noise", bounds = [0.01, 3.0], scale = "log" }
-    [reading]                 # discrete options of the law and Ts; the first is the start
-    control_period = [0.01, 0.005, 0.02]   a_matrix = ["from_gains", "paper_order"]
-    [departure]               # continuous scales on the adaptation gains, used only when
-    lambda1_scale = { bounds = [1e-6, 1.0], scale = "log" }   # the screening finds no
-    lambda2_scale = { bounds = [1e-9, 1.0], scale = "log" }   # smooth plant
-    [screening]   samples = 96   smooth_sd = 1.3   smooth_sddcv = 3.0
-    [optimizer]   method = "cma"   restarts = 5   population = 8   generations = 40
-                  sigma0 = 0.25   discrete_rounds = 1
-    [profiles]    points = 9
+    [reading]                   # discrete options of the law and Ts; the first is the start
+    control_period = [0.01, 0.005, 0.02]
+    a_matrix = ["from_gains", "paper_order"]
+    [departure]                 # scales on λ1, λ2, fitted only if the screening finds no
+    lambda1_scale = { bounds = [1e-6, 1.0], scale = "log" }   # smooth plant
+    [screening]
+    samples = 64
+    [optimizer]
+    method = "cma"
+    restarts = 5
+    [profiles]
+    points = 9
 
 Every parameter lives in a box: ``bounds = [low, high]`` (or one pair per controlled joint),
 mapped to the unit interval linearly or, with ``scale = "log"`` (low > 0), logarithmically;
-the optimizer searches the unit cube. Every problem is a
-:class:`~uvms_dyn.errors.CalibrationError` naming the file, the key and the value.
+the optimizer searches the unit cube. Every key is listed in ``docs/calibration.md``. Every
+problem is a :class:`~uvms_dyn.errors.CalibrationError` naming the file, the key and the
+value.
 """
 
 from __future__ import annotations

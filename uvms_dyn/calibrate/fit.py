@@ -127,7 +127,7 @@ def restart(
     """One restart: ``generations`` generations of the block search from ``start``."""
     optimizer = config.optimizer
     search = BlockSearch(start, sigma0, optimizer.population, seed)
-    best: Evaluated | None = None
+    leaders: list[Evaluated] = []  # the best run after each generation
     history = []
     evaluations = 0
     for generation in range(optimizer.generations):
@@ -144,16 +144,13 @@ def restart(
                 for i, joint in enumerate(family.joints)
             }
         search.tell(points, objectives)
-        for e in evaluated:
-            if best is None or e.objective < best.objective:
-                best = e
-        assert best is not None
-        history.append(best.objective)
-        overall = best.objective if best_so_far is None else min(best.objective, best_so_far)
+        leaders.append(min([*leaders[-1:], *evaluated], key=lambda e: e.objective))
+        history.append(leaders[-1].objective)
+        overall = min(history[-1], history[-1] if best_so_far is None else best_so_far)
         runner.status(f"{label} gen {generation + 1}/{optimizer.generations}", overall)
         if search.converged():
             break
-    assert best is not None
+    best = leaders[-1]  # generations >= 1 (the file is checked): there is one
     return RestartResult(
         label=label,
         seed=seed,
@@ -177,20 +174,18 @@ def fit(
     rng = np.random.default_rng([config.seed, 2])
     reading = config.start_reading()
     result = FitResult(restarts=[])
-    best: Evaluated | None = None
     for index in range(optimizer.restarts):
         start = {
             name: rng.uniform(START_MARGIN, 1.0 - START_MARGIN, size)
             for name, size in family.blocks.items()
         }
+        so_far = min((r.best.objective for r in result.restarts), default=None)
         one = restart(
             config, family, runner, targets, start, reading, config.seed * 100 + index,
-            f"restart-{index}", optimizer.sigma0, None if best is None else best.objective,
+            f"restart-{index}", optimizer.sigma0, so_far,
         )  # fmt: skip
         result.restarts.append(one)
-        if best is None or one.best.objective < best.objective:
-            best = one.best
-    assert best is not None
+    best = min((r.best for r in result.restarts), key=lambda e: e.objective)  # restarts >= 1
     for round_index in range(optimizer.discrete_rounds):
         tried = discrete_neighbours(config, best.setting)
         runner.status(f"discrete {round_index + 1}", best.objective)

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from uvms_dyn.calibrate.family import SHARED, Family, Setting
+from uvms_dyn.calibrate.family import SHARED, Family
 from uvms_dyn.calibrate.fit import Evaluated, FitResult, evaluate_settings
 from uvms_dyn.calibrate.objective import Target
 from uvms_dyn.calibrate.runner import Runner
@@ -130,7 +130,3 @@ def strongest_correlations(
     pairs.sort(key=lambda item: -abs(item["correlation"]))
     return pairs[:count]
 
-
-def setting_table(setting: Setting) -> dict[str, Any]:
-    """A setting as plain data for reports."""
-    return setting.as_dict()
