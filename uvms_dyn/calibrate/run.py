@@ -114,6 +114,7 @@ def run_calibration(
     config = load_config(file)
     urdf = assets.arm_path(arm if arm is not None else config.arm)
     directory = Path(out)
+    origin = provenance(config.seed, list(command) if command is not None else None)
     store = ResultStore.open(directory, manifest(config, urdf), resume)
     workers = jobs
     with dask_client(jobs) as client:
@@ -123,10 +124,7 @@ def run_calibration(
             result = _stages(config, urdf, runner)
         finally:
             runner.close()
-    result["provenance"] = {
-        **provenance(config.seed, list(command) if command is not None else None),
-        "jobs": workers,
-    }
+    result["provenance"] = {**origin, "jobs": workers}
     result["timing"] = _sessions(directory, result)
     result["command"] = canonical_command(config, workers)
     stored = stored_result(result, config, urdf)
@@ -213,16 +211,19 @@ def _sessions(directory: Path, result: dict[str, Any]) -> dict[str, Any]:
     if result["evaluations"]["simulated"] > 0:
         sessions.append(
             {**result["timing"], "simulated": result["evaluations"]["simulated"],
-             "jobs": result["provenance"]["jobs"], "date": result["provenance"]["date"]}
+             "jobs": result["provenance"]["jobs"], "date": result["provenance"]["date"],
+             "revision": result["provenance"]["git_revision"]}
         )  # fmt: skip
         _write_atomic(path, json.dumps(sessions, indent=2) + "\n")
     if not sessions:
-        return {**result["timing"], "sessions": 0}
+        return {**result["timing"], "sessions": 0, "simulated": 0}
+    revisions = [s.get("revision", result["provenance"]["git_revision"]) for s in sessions]
     return {
         "fit_seconds": sum(s["fit_seconds"] for s in sessions),
         "total_seconds": sum(s["total_seconds"] for s in sessions),
         "sessions": len(sessions),
         "simulated": sum(s["simulated"] for s in sessions),
+        "revisions": list(dict.fromkeys(revisions)),
     }
 
 
@@ -255,7 +256,9 @@ def stored_result(result: dict[str, Any], config: CalibrationConfig, urdf: Path)
         "name": config.name,
         "config": result["command"].split()[2],
         "command": result["command"],
-        "revision": result["provenance"]["git_revision"],
+        "revision": ", ".join(
+            result["timing"].get("revisions", [result["provenance"]["git_revision"]])
+        ),
         "objective": result["best"]["objective"],
         "evaluations": result["evaluations"]["total"],
         "simulated": result["timing"].get("simulated", result["evaluations"]["simulated"]),

@@ -56,7 +56,7 @@ def provenance_lines(result: Mapping[str, Any]) -> list[str]:
     """The provenance of a result as text lines (no ``--``: they go into XML comments)."""
     fit = result["fit"]
     lines = [
-        f"Written by `{result['command']}` from {result['config']} (never edit by hand);",
+        f"Written by uvms calibrate {result['config']} (never edit by hand);",
         f"revision {result['revision']}.",
         f"Objective sum of squared log-ratio residuals {result['objective']:.4f} over "
         f"{fit['count']} published numbers ({fit['within']} within +-30 %);",
