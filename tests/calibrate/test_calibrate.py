@@ -38,7 +38,7 @@ samples = 4
 [optimizer]
 restarts = 2
 population = 6
-generations = 40
+generations = 60
 sigma0 = 0.3
 [profiles]
 points = 3
