@@ -57,7 +57,7 @@ from uvms_dyn.plant.actuator import ActuatorParams
 
 TOP_KEYS = (
     "name", "description", "seed", "fit", "fixed", "joint_parameters", "shared_parameters",
-    "reading", "departure", "screening", "optimizer", "profiles",
+    "reading", "departure", "screening", "optimizer", "profiles", "start",
 )  # fmt: skip
 FIT_KEYS = ("scenario", "controller", "preset", "comparison", "lag_metric", "arm", "held_out")
 READING_OPTIONS = ("control_period", "a_matrix", "adaptation_step", "u_c", "sig")
@@ -166,6 +166,8 @@ class CalibrationConfig:
         screening: The screening.
         optimizer: The search.
         profile_points: Points of each objective profile.
+        start: Parameter name → the physical start of the first restart (a number, or one
+            per joint); empty: every restart starts at random.
         digest: SHA-256 of the file's text.
     """
 
@@ -188,6 +190,7 @@ class CalibrationConfig:
     screening: Screening
     optimizer: Optimizer
     profile_points: int
+    start: Mapping[str, tuple[float, ...]]
     digest: str
 
     def start_reading(self) -> dict[str, Any]:
@@ -345,6 +348,21 @@ def load_config(path: str | Path) -> CalibrationConfig:
         raise optimizer.error("method", method, "expected 'cma' (pycma's CMA-ES)")
     profiles = top.sub("profiles")
     profiles.only(("points",))
+    start_table = top.sub("start")
+    known = {p.name: p for p in joint_parameters + shared_parameters + departure}
+    start_table.only(list(known))
+    start = {}
+    for name, value in start_table.data.items():
+        values = value if isinstance(value, list) else [value]
+        parameter = known[name]
+        bad = [
+            v for i, v in enumerate(values)
+            if isinstance(v, bool) or not isinstance(v, int | float)
+            or not 0.0 <= parameter.unit(float(v), i) <= 1.0
+        ]  # fmt: skip
+        if bad or (len(values) != 1 and name not in {p.name for p in joint_parameters}):
+            raise start_table.error(name, value, "expected a number (or one per joint) in bounds")
+        start[name] = tuple(float(v) for v in values)
     return CalibrationConfig(
         path=path,
         name=top.text("name", path.stem),
@@ -376,6 +394,7 @@ def load_config(path: str | Path) -> CalibrationConfig:
             optimizer.integer("discrete_rounds", 1, 0),
         ),
         profile_points=profiles.integer("points", 9, 2),
+        start=start,
         digest=hashlib.sha256(text.encode("utf-8")).hexdigest(),
     )
 

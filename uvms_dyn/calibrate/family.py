@@ -132,6 +132,21 @@ class Family:
             out[SHARED] = np.array([p.unit(values[p.name]) for p in self.shared_parameters])
         return out
 
+    def start_units(
+        self, drawn: Mapping[str, np.ndarray], start: Mapping[str, Sequence[float]]
+    ) -> dict[str, np.ndarray]:
+        """``drawn`` unit coordinates with the physical ``start`` values put in where given."""
+        out = {name: np.array(vector, dtype=float) for name, vector in drawn.items()}
+        for k, p in enumerate(self.config.joint_parameters):
+            if p.name in start:
+                for i, joint in enumerate(self.joints):
+                    value = start[p.name][i % len(start[p.name])]
+                    out[joint][k] = p.unit(value, i)
+        for k, p in enumerate(self.shared_parameters):
+            if p.name in start:
+                out[SHARED][k] = p.unit(start[p.name][0])
+        return out
+
     def candidate(
         self,
         setting: Setting,

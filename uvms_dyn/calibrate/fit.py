@@ -1,7 +1,8 @@
 """The fit: restarted block CMA-ES over the family, then a discrete search over the reading.
 
 Each restart draws its start uniformly in [0.15, 0.85] of every unit axis (seeded by the
-file's seed and the restart's index) and runs ``generations`` generations of
+file's seed; the first restart starts instead from the file's ``[start]`` values where it
+gives them) and runs ``generations`` generations of
 :class:`~uvms_dyn.calibrate.search.BlockSearch`: a generation that varies every joint's
 block together and one that varies the shared block, in turn (:data:`SHARED_EVERY`); the
 best run (lowest total objective) of the restart is its result. The discrete search then
@@ -179,6 +180,8 @@ def fit(
             name: rng.uniform(START_MARGIN, 1.0 - START_MARGIN, size)
             for name, size in family.blocks.items()
         }
+        if index == 0 and config.start:
+            start = family.start_units(start, config.start)
         so_far = min((r.best.objective for r in result.restarts), default=None)
         one = restart(
             config, family, runner, targets, start, reading, config.seed * 100 + index,
