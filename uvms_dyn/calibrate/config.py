@@ -310,7 +310,7 @@ def load_config(path: str | Path) -> CalibrationConfig:
     joints_table.only(fields)
     joint_parameters = tuple(_parameter(joints_table, name, False) for name in joints_table.data)
     if not joint_parameters:
-        raise joints_table.error("(table)", {}, "expected at least one fitted joint parameter")
+        raise CalibrationError(f"{path}: [joint_parameters]: expected at least one parameter")
     shared_table = top.sub("shared_parameters")
     shared_parameters = tuple(_parameter(shared_table, name, True) for name in shared_table.data)
     for parameter in shared_parameters:
