@@ -26,10 +26,10 @@ import warnings
 from collections.abc import Sequence
 from typing import Any, NoReturn
 
-from uvms_dyn.cli import bounds, campaign, check, model, reproduce, run, view
+from uvms_dyn.cli import bounds, calibrate, campaign, check, model, reproduce, run, view
 from uvms_dyn.errors import CampaignInterrupted, SimulationInterrupted, UvmsError, UvmsWarning
 
-COMMANDS = (model, check, run, reproduce, bounds, campaign, view)
+COMMANDS = (model, check, run, reproduce, bounds, campaign, calibrate, view)
 """The sub-command modules, in the order ``uvms --help`` lists them."""
 INTERRUPTED = 130
 """Exit status after Ctrl-C (128 + SIGINT)."""

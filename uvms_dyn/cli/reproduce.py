@@ -30,7 +30,7 @@ def execute(args: argparse.Namespace) -> int:
     """Check every run's limits, run the experiments, write the report folder, print it."""
     from uvms_dyn.experiment.atomic import check_target
     from uvms_dyn.experiment.limits import check_limits
-    from uvms_dyn.reproduce.experiments import PAPER_SCENARIOS, paper_scenario
+    from uvms_dyn.reproduce.experiments import PAPER_SCENARIOS, methods_for_arm, paper_scenario
     from uvms_dyn.reproduce.report import reproduce
 
     check_target(Path(args.out), args.force)
@@ -39,7 +39,7 @@ def execute(args: argparse.Namespace) -> int:
         check_limits(scenario, args.allow_large)
     text, _ = reproduce(
         args.out, quick=args.quick, force=args.force, jobs=args.jobs,
-        overrides=arm_overrides(args.arm),
+        overrides=arm_overrides(args.arm), methods=methods_for_arm(args.arm),
     )  # fmt: skip
     print(text)
     print(f"report written to {Path(args.out) / 'report.md'}")

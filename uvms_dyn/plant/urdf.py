@@ -78,7 +78,11 @@ _ACTUATOR_ATTRIBUTES = (
     ("friction", "viscous", "viscous", False),
     ("friction", "coulomb", "coulomb", False),
     ("friction", "velocity_scale", "velocity_scale", False),
+    ("friction", "stiction", "stiction", False),
+    ("friction", "stribeck_speed", "stribeck_speed", False),
 )
+ACTUATOR_ATTRIBUTES = _ACTUATOR_ATTRIBUTES
+"""The same table, public for the writer of calibrated arms (``uvms_dyn.calibrate.ship``)."""
 
 #: Extension elements: tag → (attribute → how many numbers it holds, or its valid names (()
 #: for a name checked where it is read); the valid children).
