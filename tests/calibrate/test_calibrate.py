@@ -149,3 +149,20 @@ def test_the_shipped_calibration_file_is_valid():
     assert [p.name for p in config.departure] == ["lambda1_scale", "lambda2_scale"]
     assert len(config.joint_parameters) <= 4
     assert json.dumps(config.start_reading())
+
+
+def test_a_candidates_actuator_values_override_the_scenarios_per_joint():
+    """The candidate's values land on its joints; the other joints keep the scenario's keys
+    (every joint's and their own ``[actuator.<joint>]``)."""
+    from uvms_dyn.calibrate.evaluation import candidate_plant
+    from uvms_dyn.experiment.scenario import load_scenario
+
+    scenario = load_scenario(
+        "paper_sine", ["actuator.deadband=2.5", "actuator.elbow.dead_time=0.07"]
+    )
+    candidate = (("neck", (("deadband", 4.0), ("stiction", 3.0))),)
+    bank = candidate_plant(scenario, candidate).actuators
+    params = dict(zip(bank.joint_names, bank.params, strict=True))
+    assert (params["neck"].deadband, params["neck"].stiction) == (4.0, 3.0)
+    assert params["shoulder"].deadband == 2.5 and params["elbow"].dead_time == 0.07
+    assert params["elbow"].deadband == 2.5 and params["shoulder"].stiction == 0.0

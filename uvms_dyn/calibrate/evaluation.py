@@ -66,7 +66,7 @@ def candidate_plant(scenario: Scenario, actuators: JointValues) -> ActuatedPlant
     """
     plant = build_plant(scenario)
     arm = scenario.arm.model
-    overrides = {joint: dict(scenario.actuator.overrides) for joint in arm.joint_names}
+    overrides = scenario.actuator.joint_overrides(arm.joint_names)
     for joint, values in actuators:
         overrides.setdefault(joint, {}).update(dict(values))
     bank = ActuatorBank(arm, scenario.simulation.plant_step, scenario.actuator.model, overrides)
