@@ -13,9 +13,10 @@ def test_every_public_name_resolves_to_the_object_of_its_module():
     for name in uvms_dyn.__all__:
         assert getattr(uvms_dyn, name) is not None, name
     lazy = set(uvms_dyn._LAZY)
-    exported_errors = {n for n in uvms_dyn.__all__ if n not in lazy}
-    assert exported_errors == {n for n in dir(errors) if isinstance(getattr(errors, n), type)
-                               and issubclass(getattr(errors, n), errors.UvmsError)}  # fmt: skip
+    exported = {n for n in uvms_dyn.__all__ if n not in lazy}
+    kinds = (errors.UvmsError, errors.UvmsWarning)
+    assert exported == {n for n in dir(errors) if isinstance(getattr(errors, n), type)
+                        and issubclass(getattr(errors, n), kinds)}  # fmt: skip
 
 
 def test_importing_the_package_or_the_controllers_loads_no_plant():

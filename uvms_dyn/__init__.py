@@ -11,7 +11,7 @@ What a user builds with, in one namespace::
   :class:`RunRecord`, :func:`write_run` / :func:`load_run` (run directories);
 * what a run shows: :func:`decompose` (the exact split of H of eq. 5) and :func:`analyse`
   (Ĥ and ρ̂ held against the true H);
-* the errors (every one a :class:`UvmsError`).
+* the errors (every one a :class:`UvmsError`) and the warning :class:`UvmsWarning`.
 
 The names are imported on first use (module ``__getattr__``), so ``import uvms_dyn``
 (and ``import uvms_control``, which needs only the errors) loads neither Pinocchio nor
@@ -24,6 +24,7 @@ import importlib
 from typing import Any
 
 from uvms_dyn.errors import (
+    CalibrationError,
     CampaignError,
     CampaignInterrupted,
     ControllerError,
@@ -62,6 +63,7 @@ __all__ = [
     "ActuatedPlant",
     "ActuatorBank",
     "ArmModel",
+    "CalibrationError",
     "CampaignError",
     "CampaignInterrupted",
     "ControllerError",

@@ -6,7 +6,8 @@ NAME …`` runs controllers on a scenario and prints their metrics (:mod:`.run`)
 (:mod:`.reproduce`); ``uvms bounds SCENARIO -c NAME`` holds the FAT estimate and its
 error bound against the true H (:mod:`.bounds`); ``uvms view`` replays a run or runs a
 scenario live in the browser (:mod:`.view`); ``uvms campaign FILE`` runs a Monte Carlo
-study or sweep on Dask with paired statistics (:mod:`.campaign`). Each module adds its sub-parser
+study or sweep on Dask with paired statistics (:mod:`.campaign`); ``uvms calibrate FILE`` fits
+the plant to published results (:mod:`.calibrate`). Each module adds its sub-parser
 (``add_parser``) and runs it (``execute``); options shared by several are in
 :mod:`.common`. ``uvms check URDF`` runs the dynamics identities on any arm (:mod:`.check`).
 Every sub-command turns a :class:`~uvms_dyn.errors.UvmsError` (and a bad argument, and memory
