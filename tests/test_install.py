@@ -135,6 +135,8 @@ def test_the_wheel_holds_every_module_and_every_shipped_data_file(installation):
     expected |= {str(p.relative_to(source)) for p in (source / "uvms_dyn").rglob("*.py")}
     expected |= {str(p.relative_to(source / "control"))
                  for p in (source / "control" / "uvms_control").rglob("*.py")}
+    expected |= {str(p.relative_to(source / "control"))
+                 for p in (source / "control" / "uvms_control" / "presets").glob("*.toml")}
     links = sorted((source / "uvms_dyn" / "data").iterdir())
     assert {link.name for link in links} >= {"urdf", "scenarios"}
     for link in links:
