@@ -73,8 +73,8 @@ FLOORS = {
     "testing": 4,
     "reproduce": 5,
     "campaign": 5,
-    "calibrate": 5,
-    "cli": 6,
+    "calibrate": 6,  # evaluates through the campaign engine and store
+    "cli": 7,
 }
 LEAF_MODULES = {"errors", "validate", "legendre", "metrics", "assets", "paper"}
 

@@ -467,6 +467,7 @@ def test_view_writes_a_standalone_page_of_a_run(short_run, tmp_path, capsys):
 
 
 def test_view_reports_bad_targets(tmp_path, capsys):
+    before = children(os.getpid())  # e.g. multiprocessing's resource tracker of earlier tests
     assert main(["view", str(tmp_path)]) == 2
     assert "not a run directory" in capsys.readouterr().err
     assert main(["view", "no_such_scenario", "-c", "pid"]) == 2
@@ -475,13 +476,14 @@ def test_view_reports_bad_targets(tmp_path, capsys):
     assert "--speed: expected a number > 0 or 'max'" in capsys.readouterr().err
     assert main(["view", "paper_step1", "-c", "nonsense", "--no-wait"]) == 2
     assert "nonsense" in capsys.readouterr().err
-    assert not children(os.getpid()), "a server outlived its command"
+    assert not children(os.getpid()) - before, "a server outlived its command"
 
 
 def test_view_live_runs_the_simulation_keeps_the_run_and_stops_the_server(tmp_path, capsys):
     from uvms_dyn.experiment.record import load_run
 
     out = tmp_path / "live"
+    before = children(os.getpid())
     status = main(["view", "paper_step1", "-c", "asmc_pid_fat", "--duration", "1",
                    "--speed", "max", "--no-wait", "--out", str(out), "--html",
                    str(tmp_path / "live.html")])
@@ -490,7 +492,7 @@ def test_view_live_runs_the_simulation_keeps_the_run_and_stops_the_server(tmp_pa
     assert "open http://127.0.0.1:" in printed and "completed" in printed
     assert load_run(out).samples == 101
     assert (tmp_path / "live.html").is_file()
-    assert not children(os.getpid()), "the meshcat server outlived the command"
+    assert not children(os.getpid()) - before, "the meshcat server outlived the command"
 
 
 def test_view_live_keeps_the_run_when_the_viewer_dies(tmp_path, monkeypatch, capsys):

@@ -33,6 +33,7 @@ import numpy as np
 from uvms_control import Reference, make_controller
 
 from uvms_dyn.analysis import fits
+from uvms_dyn.analysis.controller import controller_params
 from uvms_dyn.errors import RunRecordError
 
 REPLAY_TOLERANCE = 1e-9
@@ -126,8 +127,6 @@ def controller_of(record: Any) -> Any:
     Raises:
         RunRecordError: the parameters cannot be rebuilt, or the controller has no FAT.
     """
-    from uvms_dyn.analysis.bounds import controller_params
-
     if record.controller not in FAT_CONTROLLERS:
         raise RunRecordError(
             f"{record.path or 'run record'}: V of eq. 21 is defined for {FAT_CONTROLLERS}, "

@@ -334,6 +334,14 @@ class JointActuatorSection(Section):
     velocity_scale: float | None = optional_number(
         doc="speed over which the Coulomb friction is smoothed (tanh)", unit="rad/s", minimum=0.0
     )
+    stiction: float | None = optional_number(
+        doc="breakaway torque above the Coulomb level at rest (0: none)", unit="N m",
+        minimum=0.0, strict=False,
+    )
+    stribeck_speed: float | None = optional_number(
+        doc="speed over which the stiction falls to the Coulomb level", unit="rad/s",
+        minimum=0.0,
+    )
 
 
 def _joint_names(context: Context) -> tuple[str, ...]:

@@ -67,7 +67,7 @@ _AXES = {
 
 #: <actuator> child, attribute → ActuatorParams field; required (child and attribute) or not
 #: (then an absent value keeps its default).
-_ACTUATOR_ATTRIBUTES = (
+ACTUATOR_ATTRIBUTES = (
     ("voltage", "max", "voltage_max", True),
     ("voltage", "deadband", "deadband", False),
     ("dead_time", "value", "dead_time", True),
@@ -81,8 +81,6 @@ _ACTUATOR_ATTRIBUTES = (
     ("friction", "stiction", "stiction", False),
     ("friction", "stribeck_speed", "stribeck_speed", False),
 )
-ACTUATOR_ATTRIBUTES = _ACTUATOR_ATTRIBUTES
-"""The same table, public for the writer of calibrated arms (``uvms_dyn.calibrate.ship``)."""
 
 #: Extension elements: tag → (attribute → how many numbers it holds, or its valid names (()
 #: for a name checked where it is read); the valid children).
@@ -117,11 +115,10 @@ EXTENSION_SCHEMA: dict[str, tuple[dict[str, int | tuple[str, ...]], tuple[str, .
     "joint_extension": ({"joint": ()}, ("angle_map", "actuator")),
     "angle_map": ({"sign": 1, "offset": 1}, ()),
     "actuator": ({"model": ()}, ("voltage", "dead_time", "spool", "valve", "friction")),
-    "voltage": ({"max": 1, "deadband": 1}, ()),
-    "dead_time": ({"value": 1}, ()),
-    "spool": ({"time_constant": 1}, ()),
-    "valve": ({"no_load_speed": 1, "pressure_gain": 1, "torque_max": 1}, ()),
-    "friction": ({"viscous": 1, "coulomb": 1, "velocity_scale": 1}, ()),
+    **{  # the actuator's children, each attribute one number, from the table above
+        tag: ({a: 1 for t, a, _, _ in ACTUATOR_ATTRIBUTES if t == tag}, ())
+        for tag in dict.fromkeys(t for t, *_ in ACTUATOR_ATTRIBUTES)
+    },
 }  # fmt: skip
 
 
@@ -395,7 +392,7 @@ def _parse_joint_extension(
     fields: dict[str, Any] = {"deadband": 0.0}  # a <voltage> without deadband has none
     if actuator_element.get("model") is not None:
         fields["model"] = actuator_element.get("model")
-    for tag, attribute, field, required in _ACTUATOR_ATTRIBUTES:
+    for tag, attribute, field, required in ACTUATOR_ATTRIBUTES:
         child = reader.child(actuator_element, tag, required)
         if child is not None and (required or child.get(attribute) is not None):
             fields[field] = reader.number(child, attribute)
