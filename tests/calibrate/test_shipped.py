@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import difflib
 import json
 
 import pytest
+from lxml import etree
 from uvms_control import preset_params, registered
 
 from uvms_dyn import assets
@@ -14,6 +14,7 @@ from uvms_dyn.calibrate.config import READING_OPTIONS, SCALED_GAINS
 from uvms_dyn.cli.common import arm_overrides
 from uvms_dyn.errors import ControllerError, ModelError
 from uvms_dyn.experiment.scenario import load_scenario
+from uvms_dyn.plant.urdf import ACTUATOR_ATTRIBUTES
 
 RESULT = ship.result_path("pool")
 
@@ -30,14 +31,22 @@ def test_the_shipped_files_are_the_stored_calibration_result(result):
 
 
 def test_the_pool_arm_changes_only_actuator_values_of_the_shipped_arm():
-    base = assets.SHIPPED_ARM.read_text(encoding="utf-8").splitlines()
-    pool = (assets.URDF_DIR / "uvms_arm_pool.urdf").read_text(encoding="utf-8").splitlines()
-    changed = [
-        line for line in difflib.ndiff(base, pool) if line.startswith(("- ", "+ "))
-    ]
-    body = [line for line in changed if line[2:].lstrip().startswith("<")]
-    tags = ("<voltage ", "<dead_time ", "<spool ", "<valve ", "<friction ", "<limit ")
-    assert body and all(line[2:].lstrip().startswith(tags) for line in body)
+    """Element by element, the two URDFs differ only in the actuator attributes and the
+    joints' velocity limits (which follow the no-load speed); comments aside."""
+    actuator = {(tag, attribute) for tag, attribute, _, _ in ACTUATOR_ATTRIBUTES}
+    allowed = actuator | {("limit", "velocity")}
+    base, pool = (
+        [e for e in etree.parse(str(path)).iter() if isinstance(e.tag, str)]
+        for path in (assets.SHIPPED_ARM, assets.URDF_DIR / "uvms_arm_pool.urdf")
+    )
+    assert [e.tag for e in base] == [e.tag for e in pool]
+    changed = set()
+    for old, new in zip(base, pool, strict=True):
+        for name in set(old.attrib) | set(new.attrib):
+            if old.get(name) != new.get(name):
+                changed.add((old.tag, name))
+    assert changed and changed <= allowed, changed - allowed
+    assert ("friction", "stiction") in changed and ("valve", "no_load_speed") in changed
 
 
 def test_the_pool_presets_differ_from_paper_only_in_the_fitted_reading(result):

@@ -161,11 +161,16 @@ def load_result(path: str | Path) -> dict[str, Any]:
 
 
 def write_shipped(result: Mapping[str, Any]) -> list[Path]:
-    """Write the stored result and every shipped file of it; return their paths."""
+    """Write the stored result and every shipped file of it; return their paths.
+
+    The files are made from the result as stored (its keys sorted), the form that
+    :func:`load_result` reads back, so that they can be regenerated from the stored file.
+    """
     path = result_path(result["name"])
-    write_text_atomic(path, json.dumps(result, indent=2, sort_keys=True) + "\n")
+    stored = json.dumps(result, indent=2, sort_keys=True) + "\n"
+    write_text_atomic(path, stored)
     written = [path]
-    for target, text in shipped_files(result).items():
+    for target, text in shipped_files(json.loads(stored)).items():
         target.parent.mkdir(parents=True, exist_ok=True)
         write_text_atomic(target, text)
         written.append(target)
