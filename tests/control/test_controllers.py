@@ -695,8 +695,9 @@ ALL = ["asmc_pid_fat", "fat_zirkohi", "pid", "smc", "computed_torque"]
 
 def test_registry_lists_every_controller():
     assert set(uc.controller_names()) == set(ALL)
-    assert set(uc.registered("asmc_pid_fat").presets) == {"paper", "sim"}
-    assert set(uc.registered("fat_zirkohi").presets) == {"paper", "sim"}
+    # pool: the data presets of the calibration (control/uvms_control/presets/pool.toml)
+    assert set(uc.registered("asmc_pid_fat").presets) == {"paper", "pool", "sim"}
+    assert set(uc.registered("fat_zirkohi").presets) == {"paper", "pool", "sim"}
 
 
 def random_inputs(n, count, seed):
@@ -798,7 +799,7 @@ def test_unknown_controller_lists_the_valid_ones():
 
 
 def test_unknown_preset_lists_the_valid_ones():
-    with pytest.raises(ControllerError, match="unknown preset 'fast'; valid presets: paper, sim"):
+    with pytest.raises(ControllerError, match="unknown preset 'fast'; valid presets: paper, pool, sim"):
         uc.make_controller("asmc_pid_fat", 4, 1e-3, "fast")
 
 
