@@ -22,8 +22,8 @@ from uvms_dyn.experiment.scenario import load_scenario, with_duration
 from uvms_dyn.testing import assert_dynamics_identities
 
 FIXED_BASE = [path for path in example_robot_urdfs() if fixed_base_arm(path)]
-#: The arms of issue reports (a continuous joint; a massless frame on a fixed joint), and three
-#: more drawn with a fixed seed.
+#: Two arms that did not load before (a continuous joint; a massless frame on a fixed joint),
+#: and three more drawn with a fixed seed.
 NAMED = ("kinova_description/robots/kinova.urdf", "so_arm_description/urdf/so101.urdf")
 SUBSET = [p for p in FIXED_BASE if label(p) in NAMED] + random.Random(14).sample(
     [p for p in FIXED_BASE if label(p) not in NAMED], 3

@@ -799,7 +799,8 @@ def test_unknown_controller_lists_the_valid_ones():
 
 
 def test_unknown_preset_lists_the_valid_ones():
-    with pytest.raises(ControllerError, match="unknown preset 'fast'; valid presets: paper, pool, sim"):
+    valid = "unknown preset 'fast'; valid presets: paper, pool, sim"
+    with pytest.raises(ControllerError, match=valid):
         uc.make_controller("asmc_pid_fat", 4, 1e-3, "fast")
 
 
