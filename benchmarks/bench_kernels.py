@@ -87,13 +87,9 @@ def best_loop_us(loop: Callable[[int], object], repeats: int, runs: int = 9) -> 
 @njit(cache=True)
 def _derivative_loop(count, tables, work, y, command, current, out):
     """``count`` evaluations of ẏ with one workspace."""
-    chain, tree, inertia, armature, gravity, link_ints, link_values, strips, actuators = tables
     total = 0.0
     for _ in range(count):
-        derivative_into(
-            chain, tree, inertia, armature, gravity, link_ints, link_values, strips, actuators,
-            work, y, command, current, out,
-        )  # fmt: skip
+        derivative_into(tables, work, y, command, current, out)
         total += out[command.shape[0]]
     return total
 
@@ -101,16 +97,14 @@ def _derivative_loop(count, tables, work, y, command, current, out):
 @njit(cache=True)
 def _rosenbrock_loop(count, tables, scratch, y, command, currents, h):
     """``count`` Rosenbrock steps from the same state (a copy of ``y`` each time)."""
-    chain, tree, inertia, armature, gravity, link_ints, link_values, strips, actuators = tables
     s = scratch
     state = y.copy()
     total = 0.0
     for _ in range(count):
         state[:] = y
         rosenbrock_step_into(
-            chain, tree, inertia, armature, gravity, link_ints, link_values, strips, actuators,
-            s.work, state, command, currents, h, s.stages, s.stage, s.force, s.damping, s.mass,
-            s.matrix, s.rhs, s.rate, s.torque,
+            tables, s.work, state, command, currents, h, s.stages, s.stage, s.force, s.damping,
+            s.mass, s.matrix, s.rhs, s.rate, s.torque,
         )  # fmt: skip
         total += state[0]
     return total
@@ -119,15 +113,13 @@ def _rosenbrock_loop(count, tables, scratch, y, command, currents, h):
 @njit(cache=True)
 def _rk4_loop(count, tables, scratch, y, command, currents, h):
     """``count`` RK4 steps from the same state (a copy of ``y`` each time)."""
-    chain, tree, inertia, armature, gravity, link_ints, link_values, strips, actuators = tables
     s = scratch
     state = y.copy()
     total = 0.0
     for _ in range(count):
         state[:] = y
         rk4_step_into(
-            chain, tree, inertia, armature, gravity, link_ints, link_values, strips, actuators,
-            s.work, state, command, currents, h, s.stages, s.stage, s.rate, s.torque,
+            tables, s.work, state, command, currents, h, s.stages, s.stage, s.rate, s.torque,
         )  # fmt: skip
         total += state[0]
     return total
@@ -135,13 +127,12 @@ def _rk4_loop(count, tables, scratch, y, command, currents, h):
 
 @njit(cache=True)
 def _kinematics_loop(count, tables, work, q, v):
-    chain, tree = tables[0], tables[1]
     w = work
     total = 0.0
     for _ in range(count):
         kinematics_into(
-            chain, tree, w.support, w.count, q, v, w.rotation, w.position, w.twist, w.bias,
-            w.jacobian,
+            tables.chain, tables.tree, w.support, w.count, q, v, w.rotation, w.position, w.twist,
+            w.bias, w.jacobian,
         )  # fmt: skip
         total += w.twist[-1, 3]
     return total
@@ -163,7 +154,9 @@ def _hydro_loop(count, link_ints, link_values, strips, work, current):
 @njit(cache=True)
 def _rigid_loop(count, tables, work, accel):
     """The rigid terms and the assembly of :func:`acceleration_into` after the link wrenches."""
-    _, _, inertia, armature, gravity, link_ints, _, _, _ = tables
+    inertia, armature, gravity, link_ints = (
+        tables.inertia, tables.armature, tables.gravity, tables.link_ints
+    )
     w = work
     nv = armature.shape[0]
     total = 0.0
@@ -229,7 +222,10 @@ def calls(repeats: int) -> None:
     rk4 = CompiledPlant(plant, "rk4")
     nv = plant.nv
     model, data = plant.plant.model, plant.plant.data
-    chain, tree, inertia, armature, gravity, *_ = compiled.tables
+    chain, tree, inertia, armature, gravity = (
+        compiled.tables.chain, compiled.tables.tree, compiled.tables.inertia,
+        compiled.tables.armature, compiled.tables.gravity,
+    )  # fmt: skip
     q, v = y[:nv].copy(), y[nv : 2 * nv].copy()
     substeps = round(PERIOD / STEP)
 
@@ -313,7 +309,9 @@ def profile(repeats: int, full: float) -> None:
     plant, compiled, y, command = setup()
     nv = plant.nv
     tables = compiled.tables
-    _, _, _, _, _, ints, values, strips, actuators = tables
+    ints, values, strips, actuators = (
+        tables.link_ints, tables.link_values, tables.strips, tables.actuators
+    )
     work = compiled.scratch.work
     current = np.array([0.2, -0.1, 0.0])
     q, v, x = y[:nv].copy(), y[nv : 2 * nv].copy(), y[2 * nv :].copy()

@@ -125,8 +125,16 @@ def test_kinematics_match_pinocchio_jacobians_and_their_time_variation(name):
             assert_close(bias[j - 1], data.a[j].vector, f"a_{j}(q̈ = 0)")
 
 
-def empty_links():
-    return np.zeros((0, 3), dtype=np.int64), np.zeros((0, 83)), np.zeros((0, 2))
+def dry_tables(model):
+    """The :class:`PlantTables` of a model without hydrodynamic links or actuators (``acceleration``
+    reads no actuator)."""
+    chain, tree = chain_layout(model)
+    rigid = rigid_tables(model)
+    return plant_kernels.PlantTables(
+        chain, tree, rigid.inertia, rigid.armature, rigid.gravity,
+        np.zeros((0, 3), dtype=np.int64), np.zeros((0, 83)), np.zeros((0, 2)),
+        np.zeros((model.nv, 0)),
+    )  # fmt: skip
 
 
 @pytest.mark.parametrize("name", ARM_NAMES)
@@ -135,15 +143,12 @@ def test_dry_arm_acceleration_matches_aba(name):
     arm = arm_by_name(name)
     model = pin.Model(arm.model)
     data = model.createData()
-    chain, tree = chain_layout(model)
-    tables = rigid_tables(model)
+    tables = dry_tables(model)
     rng = np.random.default_rng(14)
     for _ in range(STATES):
         q, v = random_state(arm, rng)
         tau = 5.0 * rng.standard_normal(arm.nv)
-        acceleration = plant_kernels.acceleration(
-            chain, tree, *tables, *empty_links(), q, v, np.zeros(3), tau
-        )
+        acceleration = plant_kernels.acceleration(tables, q, v, np.zeros(3), tau)
         assert_close(acceleration, pin.aba(model, data, q, v, tau), "q̈")
 
 
@@ -168,15 +173,12 @@ def test_compiled_acceleration_matches_plant_with_current():
     arm = arm_by_name("uvms_arm")
     plant = Plant(arm, arm.water.replace(current=CURRENT))
     compiled = CompiledPlant(ActuatedPlant(plant, ActuatorBank(arm, 1e-3)))
-    chain, tree, inertia, armature, gravity, ints, values, strips, _ = compiled.tables
     rng = np.random.default_rng(16)
     for _ in range(STATES):
         q, v = random_state(arm, rng)
         tau = 5.0 * rng.standard_normal(arm.nv)
         assert_close(
-            plant_kernels.acceleration(
-                chain, tree, inertia, armature, gravity, ints, values, strips, q, v, CURRENT, tau
-            ),
+            plant_kernels.acceleration(compiled.tables, q, v, CURRENT, tau),
             plant.acceleration(q, v, tau, CURRENT),
             "q̈",
         )

@@ -253,8 +253,7 @@ def apply(tables, c, state, m, log, k, t, u, saturation, s, H_hat, rho_hat, curr
     The per-sample Python path calls this; :func:`run_samples` allocates its scratch once
     per chunk and calls :func:`apply_with`. Arguments and return as :func:`apply_with`.
     """
-    _, tree, inertia, _, _, link_ints, link_values, _, _ = tables
-    scratch = sample_scratch(tree, inertia, link_ints, link_values, c.signs.shape[0])
+    scratch = sample_scratch(tables)
     return apply_with(
         tables, scratch, c, state, m, log, k, t, u, saturation, s, H_hat, rho_hat, currents, last
     )
@@ -267,7 +266,7 @@ def apply_with(
     """Phase 3 of sample k at t [s]: bookkeeping, hold, log row k, advance the plant.
 
     Args:
-        tables: The plant tables of :class:`~uvms_dyn.plant.compiled.CompiledPlant`.
+        tables: The plant's :class:`~uvms_dyn.plant.kernels.plant.PlantTables`.
         scratch: :func:`~uvms_dyn.plant.kernels.advance.sample_scratch` of the tables (the
             plant's scratch, the command and the sample's outputs: nothing is allocated).
         c: :class:`LoopConstants`.
@@ -288,7 +287,6 @@ def apply_with(
     Returns:
         (status, joint): :data:`OK` or :data:`SATURATED` and the controlled joint's index.
     """
-    chain, tree, inertia, armature, gravity, link_ints, link_values, strips, actuators = tables
     nv = c.signs.shape[0]
     n = c.columns.shape[0]
     y = state.y
@@ -329,9 +327,8 @@ def apply_with(
     # the plant over the sample; ẏ and the torque of the first plant step complete the row
     delayed, rate, torque = scratch.sample_delayed, scratch.sample_rate, scratch.sample_torque
     _, _, head = advance_sample(
-        chain, tree, inertia, armature, gravity, link_ints, link_values, strips, actuators,
-        scratch, y, command, state.buffer, state.head[0], state.delays, currents, c.method, c.h,
-        0 if last else c.substeps, delayed, rate, torque,
+        tables, scratch, y, command, state.buffer, state.head[0], state.delays, currents,
+        c.method, c.h, 0 if last else c.substeps, delayed, rate, torque,
     )  # fmt: skip
     state.head[0] = head
     for j in range(nv):
@@ -364,7 +361,7 @@ def run_samples(tables, c, state, m, log, law, k0, k1, last, noise, currents):
     longer than in a plain process with the GIL held, 5 % without).
 
     Args:
-        tables: The plant tables of :class:`~uvms_dyn.plant.compiled.CompiledPlant`.
+        tables: The plant's :class:`~uvms_dyn.plant.kernels.plant.PlantTables`.
         c: :class:`LoopConstants`.
         state: :class:`LoopState`, updated.
         m: :class:`Measurement` scratch.
@@ -392,8 +389,7 @@ def run_samples(tables, c, state, m, log, law, k0, k1, last, noise, currents):
     H_hat = np.empty(n)
     rho_hat = np.empty(n)
     rows = max(c.substeps, 1)
-    _, tree, inertia, _, _, link_ints, link_values, _, _ = tables
-    scratch = sample_scratch(tree, inertia, link_ints, link_values, c.signs.shape[0])
+    scratch = sample_scratch(tables)
     for k in range(k0, k1):
         i = k - k0
         t = k * c.period

@@ -64,10 +64,9 @@ class CompiledPlant:
         step: Plant step h [s].
         method: The integration method.
         method_code: Its code for :func:`~uvms_dyn.plant.kernels.advance.advance_sample`.
-        tables: The kernel arguments (chain, tree, inertia, armature, gravity, link_ints,
-            link_values, strips, actuators) in the order every kernel of
-            :mod:`uvms_dyn.plant.kernels.plant` and :mod:`uvms_dyn.plant.kernels.advance`
-            takes them.
+        tables: The plant's :class:`~uvms_dyn.plant.kernels.plant.PlantTables`, as every
+            kernel of :mod:`uvms_dyn.plant.kernels.plant` and
+            :mod:`uvms_dyn.plant.kernels.advance` takes it.
         scratch: The scratch arrays of :meth:`advance`
             (:func:`~uvms_dyn.plant.kernels.advance.sample_scratch`), allocated once.
     """
@@ -82,7 +81,7 @@ class CompiledPlant:
         self.step = plant.actuators.step
         chain, tree, link_ints, link_values, strips, actuators = plant._constants
         rigid = rigid_tables(plant.plant.model)
-        self.tables = (
+        self.tables = plant_kernels.PlantTables(
             chain,
             tree,
             rigid.inertia,
@@ -93,9 +92,7 @@ class CompiledPlant:
             strips,
             actuators,
         )
-        self.scratch = advance_kernels.sample_scratch(
-            tree, rigid.inertia, link_ints, link_values, self.nv
-        )
+        self.scratch = advance_kernels.sample_scratch(self.tables)
 
     def derivative(self, t: float, y: np.ndarray, command: np.ndarray) -> np.ndarray:
         """ẏ = [q̇, q̈, ẋ_act], shape (3 nv,), as :meth:`ActuatedPlant.derivative` (not validated).
@@ -106,7 +103,7 @@ class CompiledPlant:
             command: Delayed command U(t − T_d) [V], float64 array of shape (nv,).
         """
         current = self.plant.plant.water.current.velocity(t)
-        return plant_kernels.state_derivative(*self.tables, y, command, current)
+        return plant_kernels.state_derivative(self.tables, y, command, current)
 
     def current_table(self, t0: float, substeps: int) -> np.ndarray:
         """World current velocity [m/s] at the stage times of the sample from t0 [s].
@@ -143,7 +140,7 @@ class CompiledPlant:
         rate = np.empty(3 * self.nv)
         torque = np.empty(self.nv)
         status, steps, delay_line.head = advance_kernels.advance_sample(
-            *self.tables,
+            self.tables,
             self.scratch,
             y,
             command,

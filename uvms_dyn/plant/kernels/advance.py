@@ -85,14 +85,15 @@ class SampleScratch(NamedTuple):
 
 
 @njit(cache=True)
-def sample_scratch(tree, inertia, link_ints, link_values, nv):
-    """The :class:`SampleScratch` of the given tables (new arrays).
+def sample_scratch(tables):
+    """The :class:`SampleScratch` of a plant's tables (new arrays).
 
-    Arguments as :func:`~uvms_dyn.plant.kernels.plant.workspace`.
+    ``tables``: :class:`~uvms_dyn.plant.kernels.plant.PlantTables`.
     """
+    nv = tables.armature.shape[0]
     size = 3 * nv
     return SampleScratch(
-        workspace(tree, inertia, link_ints, link_values, nv),
+        workspace(tables),
         np.zeros((4, size)),
         np.zeros(size),
         np.zeros(size),
@@ -112,15 +113,7 @@ def sample_scratch(tree, inertia, link_ints, link_values, nv):
 
 @njit(cache=True, error_model="numpy", _nrt=False)
 def advance_sample(
-    chain,
-    tree,
-    inertia,
-    armature,
-    gravity,
-    link_ints,
-    link_values,
-    strips,
-    actuators,
+    tables,
     scratch,
     y,
     command,
@@ -138,15 +131,7 @@ def advance_sample(
     """Advance the state ``y`` in place over one controller sample of ``substeps`` plant steps.
 
     Args:
-        chain: Joint placements and axes, shape (n, 16).
-        tree: Parent and velocity index per joint, shape (n, 2).
-        inertia: Rigid spatial inertia per joint body, shape (n, 36).
-        armature: Rotor inertia per joint, shape (nv,).
-        gravity: World gravity vector [m/s²], shape (3,).
-        link_ints: Joint, first strip and strip count per link, shape (nl, 3).
-        link_values: Link parameters in the joint frames, shape (nl, LINK_WIDTH).
-        strips: Strip offsets and cross-flow coefficients, shape (ns, 2).
-        actuators: Actuator parameters, shape (nv, ACTUATOR_WIDTH).
+        tables: The plant's tables (:class:`~uvms_dyn.plant.kernels.plant.PlantTables`).
         scratch: :func:`sample_scratch` of the same tables (reused from sample to sample).
         y: State [q, q̇, x_act], shape (3 nv,), advanced in place.
         command: The held command U [V] (signed, joint order), shape (nv,).
@@ -176,15 +161,7 @@ def advance_sample(
     if substeps == 0:
         delay_push_into(buffer, head, delay, command, sample_delayed)
         derivative_into(
-            chain,
-            tree,
-            inertia,
-            armature,
-            gravity,
-            link_ints,
-            link_values,
-            strips,
-            actuators,
+            tables,
             work,
             y,
             sample_delayed,
@@ -199,15 +176,7 @@ def advance_sample(
         head = (head + 1) % depth
         if method == ROSENBROCK:
             rosenbrock.rosenbrock_step_into(
-                chain,
-                tree,
-                inertia,
-                armature,
-                gravity,
-                link_ints,
-                link_values,
-                strips,
-                actuators,
+                tables,
                 work,
                 y,
                 delayed,
@@ -225,15 +194,7 @@ def advance_sample(
             )
         else:
             rk4.rk4_step_into(
-                chain,
-                tree,
-                inertia,
-                armature,
-                gravity,
-                link_ints,
-                link_values,
-                strips,
-                actuators,
+                tables,
                 work,
                 y,
                 delayed,

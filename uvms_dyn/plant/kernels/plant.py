@@ -13,11 +13,9 @@ same ẏ), in a different order of the floating-point additions.
 :func:`derivative_into` and :func:`acceleration_into` allocate nothing: every
 intermediate term goes to a :class:`Workspace` made once by :func:`workspace`
 (the hot path of :mod:`uvms_dyn.plant.kernels`); :func:`state_derivative` and
-:func:`acceleration` are the allocating forms.
-
-Layouts: :mod:`uvms_dyn.plant.kernels` (``chain``, ``tree``, ``link_ints``,
-``link_values``, ``strips``, ``actuators``) and :mod:`uvms_dyn.plant.kernels.rigid`
-(``inertia``, ``armature``, ``gravity``).
+:func:`acceleration` are the allocating forms. Every kernel here, in
+:mod:`~uvms_dyn.plant.kernels.rk4`, :mod:`~uvms_dyn.plant.kernels.rosenbrock` and
+:mod:`~uvms_dyn.plant.kernels.advance` takes the plant as one :class:`PlantTables`.
 """
 
 from __future__ import annotations
@@ -38,6 +36,37 @@ from uvms_dyn.plant.kernels.rigid import (
     project_into,
     subtract_gravity_into,
 )
+
+
+class PlantTables(NamedTuple):
+    """The constant tables of one plant, the first argument of the plant kernels.
+
+    :class:`~uvms_dyn.plant.compiled.CompiledPlant` packs them once. n joints, nv velocities,
+    nl hydrodynamic links, ns strips. Layouts: :mod:`uvms_dyn.plant.kernels` (``chain``,
+    ``tree``, ``link_ints``, ``link_values``, ``strips``, ``actuators``) and
+    :mod:`uvms_dyn.plant.kernels.rigid` (``inertia``, ``armature``, ``gravity``).
+
+    Attributes:
+        chain: Joint placements and axes, shape (n, 16).
+        tree: Parent and velocity index per joint, shape (n, 2), int64.
+        inertia: Rigid spatial inertia per joint body, shape (n, 36).
+        armature: Rotor inertia per joint, shape (nv,).
+        gravity: World gravity vector [m/s²], shape (3,).
+        link_ints: Joint, first strip and strip count per link, shape (nl, 3), int64.
+        link_values: Link parameters in the joint frames, shape (nl, LINK_WIDTH).
+        strips: Strip offsets and cross-flow coefficients, shape (ns, 2).
+        actuators: Actuator parameters, shape (nv, ACTUATOR_WIDTH).
+    """
+
+    chain: np.ndarray
+    tree: np.ndarray
+    inertia: np.ndarray
+    armature: np.ndarray
+    gravity: np.ndarray
+    link_ints: np.ndarray
+    link_values: np.ndarray
+    strips: np.ndarray
+    actuators: np.ndarray
 
 
 class Workspace(NamedTuple):
@@ -92,20 +121,14 @@ class Workspace(NamedTuple):
 
 
 @njit(cache=True)
-def workspace(tree, inertia, link_ints, link_values, nv):
-    """The :class:`Workspace` of the given tables (new arrays).
-
-    Args:
-        tree: Parent and velocity index per joint, shape (n, 2).
-        inertia: Rigid spatial inertia per joint body, shape (n, 36).
-        link_ints: Joint, first strip and strip count per link, shape (nl, 3).
-        link_values: Link parameters in the joint frames, shape (nl, LINK_WIDTH).
-        nv: Number of velocity coordinates.
-    """
-    n = tree.shape[0]
+def workspace(tables):
+    """The :class:`Workspace` of a plant's :class:`PlantTables` (new arrays)."""
+    link_ints, link_values = tables.link_ints, tables.link_values
+    nv = tables.armature.shape[0]
+    n = tables.tree.shape[0]
     nl = link_ints.shape[0]
-    support, count = supports(tree, nv)
-    joint_inertia = inertia.copy()
+    support, count = supports(tables.tree, nv)
+    joint_inertia = tables.inertia.copy()
     for i in range(nl):
         for r in range(36):
             joint_inertia[link_ints[i, 0], r] += link_values[i, LINK_ADDED + r]
@@ -134,14 +157,7 @@ def workspace(tree, inertia, link_ints, link_values, nv):
 
 @njit(cache=True, error_model="numpy", _nrt=False)
 def acceleration_into(
-    chain,
-    tree,
-    inertia,
-    armature,
-    gravity,
-    link_ints,
-    link_values,
-    strips,
+    tables,
     work,
     q,
     v,
@@ -152,14 +168,7 @@ def acceleration_into(
     """Write q̈ = (M_RB + M_A)⁻¹ (τ − b) into ``out``, shape (nv,); NaN if M is not SPD.
 
     Args:
-        chain: Joint placements and axes, shape (n, 16).
-        tree: Parent and velocity index per joint, shape (n, 2).
-        inertia: Rigid spatial inertia per joint body, shape (n, 36).
-        armature: Rotor inertia per joint, shape (nv,).
-        gravity: World gravity vector [m/s²], shape (3,).
-        link_ints: Joint, first strip and strip count per link, shape (nl, 3).
-        link_values: Link parameters in the joint frames, shape (nl, LINK_WIDTH).
-        strips: Strip offsets and cross-flow coefficients, shape (ns, 2).
+        tables: The plant's :class:`PlantTables`.
         work: :func:`workspace` of the same tables.
         q: Joint positions [rad | m], shape (nv,).
         v: Joint velocities [rad/s | m/s], shape (nv,).
@@ -168,9 +177,10 @@ def acceleration_into(
         out: Joint accelerations [rad/s² | m/s²], shape (nv,), written.
     """
     nv = q.shape[0]
+    link_ints, armature = tables.link_ints, tables.armature
     kinematics_into(
-        chain,
-        tree,
+        tables.chain,
+        tables.tree,
         work.support,
         work.count,
         q,
@@ -183,8 +193,8 @@ def acceleration_into(
     )
     link_wrenches_into(
         link_ints,
-        link_values,
-        strips,
+        tables.link_values,
+        tables.strips,
         work.rotation,
         work.twist,
         work.bias,
@@ -195,8 +205,8 @@ def acceleration_into(
         work.w_buoyancy,
         work.momentum,
     )
-    subtract_gravity_into(work.rotation, gravity, work.bias)
-    body_wrenches_into(inertia, work.bias, work.twist, work.momentum, work.wrench)
+    subtract_gravity_into(work.rotation, tables.gravity, work.bias)
+    body_wrenches_into(tables.inertia, work.bias, work.twist, work.momentum, work.wrench)
     wrench = work.wrench
     for i in range(link_ints.shape[0]):
         j = link_ints[i, 0]
@@ -221,15 +231,7 @@ def acceleration_into(
 
 @njit(cache=True, error_model="numpy", _nrt=False)
 def derivative_into(
-    chain,
-    tree,
-    inertia,
-    armature,
-    gravity,
-    link_ints,
-    link_values,
-    strips,
-    actuators,
+    tables,
     work,
     y,
     command,
@@ -239,22 +241,15 @@ def derivative_into(
     """Write ẏ = [q̇, q̈, ẋ_act] for y = [q, q̇, x_act] into ``out``, shape (3 nv,).
 
     ``command`` is the delayed command U(t − T_d) [V], shape (nv,); ``current`` the
-    world current velocity [m/s], shape (3,); ``actuators`` (nv, ACTUATOR_WIDTH); the
-    other arguments as :func:`acceleration_into`. The actuator torque [N m | N] is left in
+    world current velocity [m/s], shape (3,); the other arguments as
+    :func:`acceleration_into`. The actuator torque [N m | N] is left in
     ``work.torque``.
     """
     nv = command.shape[0]
     v = y[nv : 2 * nv]
-    actuator_into(actuators, y[2 * nv :], command, v, work.torque, out[2 * nv :])
+    actuator_into(tables.actuators, y[2 * nv :], command, v, work.torque, out[2 * nv :])
     acceleration_into(
-        chain,
-        tree,
-        inertia,
-        armature,
-        gravity,
-        link_ints,
-        link_values,
-        strips,
+        tables,
         work,
         y[:nv],
         v,
@@ -267,21 +262,12 @@ def derivative_into(
 
 
 @njit(cache=True)
-def acceleration(
-    chain, tree, inertia, armature, gravity, link_ints, link_values, strips, q, v, current, tau
-):
+def acceleration(tables, q, v, current, tau):
     """q̈ [rad/s² | m/s²], shape (nv,) (a new array); arguments as :func:`acceleration_into`."""
     out = np.empty(q.shape[0])
-    work = workspace(tree, inertia, link_ints, link_values, q.shape[0])
+    work = workspace(tables)
     acceleration_into(
-        chain,
-        tree,
-        inertia,
-        armature,
-        gravity,
-        link_ints,
-        link_values,
-        strips,
+        tables,
         work,
         q,
         v,
@@ -294,15 +280,7 @@ def acceleration(
 
 @njit(cache=True)
 def state_derivative(
-    chain,
-    tree,
-    inertia,
-    armature,
-    gravity,
-    link_ints,
-    link_values,
-    strips,
-    actuators,
+    tables,
     y,
     command,
     current,
@@ -310,17 +288,9 @@ def state_derivative(
     """ẏ for y = [q, q̇, x_act], shape (3 nv,), a new array; arguments as :func:`derivative_into`."""
     nv = command.shape[0]
     out = np.empty(3 * nv)
-    work = workspace(tree, inertia, link_ints, link_values, nv)
+    work = workspace(tables)
     derivative_into(
-        chain,
-        tree,
-        inertia,
-        armature,
-        gravity,
-        link_ints,
-        link_values,
-        strips,
-        actuators,
+        tables,
         work,
         y,
         command,

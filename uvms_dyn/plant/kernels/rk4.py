@@ -21,15 +21,7 @@ STAGE_TIMES = np.array([0.0, 0.5, 0.5, 1.0])
 
 @njit(cache=True, error_model="numpy", _nrt=False)
 def rk4_step_into(
-    chain,
-    tree,
-    inertia,
-    armature,
-    gravity,
-    link_ints,
-    link_values,
-    strips,
-    actuators,
+    tables,
     work,
     y,
     delayed,
@@ -43,15 +35,7 @@ def rk4_step_into(
     """Advance ``y`` in place by one RK4 step of size h [s] under the held ``delayed``.
 
     Args:
-        chain: Joint placements and axes, shape (n, 16).
-        tree: Parent and velocity index per joint, shape (n, 2).
-        inertia: Rigid spatial inertia per joint body, shape (n, 36).
-        armature: Rotor inertia per joint, shape (nv,).
-        gravity: World gravity vector [m/s²], shape (3,).
-        link_ints: Joint, first strip and strip count per link, shape (nl, 3).
-        link_values: Link parameters in the joint frames, shape (nl, LINK_WIDTH).
-        strips: Strip offsets and cross-flow coefficients, shape (ns, 2).
-        actuators: Actuator parameters, shape (nv, ACTUATOR_WIDTH).
+        tables: The plant's tables (:class:`~uvms_dyn.plant.kernels.plant.PlantTables`).
         work: :func:`~uvms_dyn.plant.kernels.plant.workspace` of the same tables.
         y: State [q, q̇, x_act], shape (3 nv,), advanced in place.
         delayed: The delayed command held over the step [V], shape (nv,).
@@ -75,15 +59,7 @@ def rk4_step_into(
             for r in range(size):
                 stage[r] = y[r] + fraction * k[i - 1, r]
         derivative_into(
-            chain,
-            tree,
-            inertia,
-            armature,
-            gravity,
-            link_ints,
-            link_values,
-            strips,
-            actuators,
+            tables,
             work,
             stage,
             delayed,

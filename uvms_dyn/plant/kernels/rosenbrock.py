@@ -67,15 +67,7 @@ STAGE_TIMES = ALPHA.sum(axis=1)
 
 @njit(cache=True, error_model="numpy", _nrt=False)
 def rosenbrock_step_into(
-    chain,
-    tree,
-    inertia,
-    armature,
-    gravity,
-    link_ints,
-    link_values,
-    strips,
-    actuators,
+    tables,
     work,
     y,
     delayed,
@@ -94,15 +86,7 @@ def rosenbrock_step_into(
     """Advance ``y`` in place by one ROS34PW2 step of size h [s] under the held ``delayed``.
 
     Args:
-        chain: Joint placements and axes, shape (n, 16).
-        tree: Parent and velocity index per joint, shape (n, 2).
-        inertia: Rigid spatial inertia per joint body, shape (n, 36).
-        armature: Rotor inertia per joint, shape (nv,).
-        gravity: World gravity vector [m/s²], shape (3,).
-        link_ints: Joint, first strip and strip count per link, shape (nl, 3).
-        link_values: Link parameters in the joint frames, shape (nl, LINK_WIDTH).
-        strips: Strip offsets and cross-flow coefficients, shape (ns, 2).
-        actuators: Actuator parameters, shape (nv, ACTUATOR_WIDTH).
+        tables: The plant's tables (:class:`~uvms_dyn.plant.kernels.plant.PlantTables`).
         work: :func:`~uvms_dyn.plant.kernels.plant.workspace` of the same tables.
         y: State [q, q̇, x_act], shape (3 nv,), advanced in place.
         delayed: The delayed command held over the step [V], shape (nv,).
@@ -127,15 +111,7 @@ def rosenbrock_step_into(
                 value += ALPHA[i, j] * k[j, r]
             stage[r] = value
         derivative_into(
-            chain,
-            tree,
-            inertia,
-            armature,
-            gravity,
-            link_ints,
-            link_values,
-            strips,
-            actuators,
+            tables,
             work,
             stage,
             delayed,
@@ -145,7 +121,7 @@ def rosenbrock_step_into(
         if i == 0:
             for r in range(size):
                 start_rate[r] = force[r]
-            damping_into(actuators, y[2 * nv :], delayed, y[nv : 2 * nv], damping)
+            damping_into(tables.actuators, y[2 * nv :], delayed, y[nv : 2 * nv], damping)
             for a in range(nv):
                 start_torque[a] = work.torque[a]
                 for c in range(nv):
