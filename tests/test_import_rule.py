@@ -64,7 +64,7 @@ import uvms_dyn  # noqa: E402
 ROOT = Path(uvms_dyn.__file__).parent
 #: Floors from the ground up; a module may import only from lower floors or from its own wing.
 FLOORS = {
-    "leaves": 0,  # errors, validate, legendre, metrics, assets, paper
+    "leaves": 0,  # errors, validate, legendre, metrics, assets, paper, numba_cache
     "uvms_control": 1,  # the controllers (they import leaves only, tested above)
     "plant": 2,
     "experiment": 3,
@@ -76,7 +76,7 @@ FLOORS = {
     "calibrate": 6,  # evaluates through the campaign engine and store
     "cli": 7,
 }
-LEAF_MODULES = {"errors", "validate", "legendre", "metrics", "assets", "paper"}
+LEAF_MODULES = {"errors", "validate", "legendre", "metrics", "assets", "paper", "numba_cache"}
 
 
 def _module_name(path: Path) -> str:

@@ -23,6 +23,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+from uvms_dyn import numba_cache
 from uvms_dyn.errors import (
     CalibrationError,
     CampaignError,
@@ -39,6 +40,8 @@ from uvms_dyn.errors import (
     UvmsWarning,
     ViewerError,
 )
+
+numba_cache.use_project_cache()  # before any function of uvms_dyn or uvms_control compiles
 
 #: Public name → module that defines it.
 _LAZY = {

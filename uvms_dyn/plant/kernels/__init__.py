@@ -18,8 +18,9 @@ plant came to ~300 µs per forward dynamics, ~130× ``pin.aba``; reading the
 joint placements out of ``pin.Data`` alone costs ~9 µs. Compiled, the same
 arithmetic is ~1.5 µs. numba compiles plain Python/numpy loops in place
 (no build step, no C++ bindings to maintain, already a dependency of the
-project), and ``cache=True`` stores the machine code next to this module so
-that only the first run after a change pays the compile time. The signatures
+project), and ``cache=True`` stores the machine code on disk so that only the first run
+after a change pays the compile time (in one folder per version of the compiled sources:
+:mod:`uvms_dyn.numba_cache` says why). The signatures
 are deliberately simple (C- or F-ordered float64/int64 arrays, floats and named
 tuples of arrays) so that each function compiles once.
 
