@@ -293,11 +293,12 @@ def test_a_fixed_run_plays_without_a_vehicle(floating_run):
 
 
 def test_live_view_draws_the_vehicle_the_simulator_reports(tmp_path):
-    """The observer of a floating run gets ``vehicle_pose``; the live view draws it."""
+    """The observer of a passive floating run gets ``vehicle_pose``; the live view draws it."""
     from uvms_dyn.experiment.loop import simulate
     from uvms_dyn.experiment.scenario import load_scenario, with_duration
 
     scenario = with_duration(load_scenario("paper_sine", ['base.vehicle="uvic1"',
+                                                          'base.kind="floating"',
                                                           "reference.period=2.0"]), 0.5)
     scene = ArmScene(scenario.system, pool=scenario.base.pool,
                      vehicle_start=scenario.base.initial.configuration)  # fmt: skip

@@ -79,8 +79,11 @@ Observer = Callable[..., None]
 
 On a floating base it is called with the vehicle's pose as well, as a keyword:
 ``observer(t, q, q_des, vehicle_pose=...)``, the vehicle's body frame in the world
-[x y z [m], quaternion (x, y, z, w)], shape (7,) (the record's ``vehicle_pose`` row). A
-fixed base's call is unchanged, so an observer of fixed-base runs needs no new argument.
+[x y z [m], quaternion (x, y, z, w)], shape (7,) (the record's ``vehicle_pose`` row); a
+vehicle in dynamic positioning adds each thruster's thrust, ``thrust=`` [N], shape (nt,),
+in the vehicle file's order (the record's ``thrust`` row). A fixed base's call is unchanged,
+and a passive vehicle's has no ``thrust``, so an observer of fixed-base runs needs no new
+argument, nor one of passive vehicles ``thrust``.
 """
 
 PROGRESS_MIN_DURATION = 5.0
@@ -338,7 +341,8 @@ def simulate(
         preset: Overrides the scenario's preset for this controller.
         observer: Called at every controller sample with (t [s], q [rad] shape (nv,),
             q_des [rad] shape (nv,)), on a floating base also ``vehicle_pose=`` [m, quaternion
-            (x, y, z, w)] shape (7,) (:data:`Observer`; live views).
+            (x, y, z, w)] shape (7,), in dynamic positioning also ``thrust=`` [N] shape (nt,)
+            (:data:`Observer`; live views).
         progress: Show a progress bar on stderr; default: when stderr is a terminal
             and the run lasts at least :data:`PROGRESS_MIN_DURATION`.
         command: Command line for the provenance (default ``sys.argv``).
@@ -409,6 +413,7 @@ def simulate(
     if observer is not None:
         chunk = max(1, min(round(OBSERVED_CHUNK_SECONDS / period), chunk))
     floating = run.constants.floating
+    holding = scenario.base.holding
     failure: str | None = None
     interrupted = False
     k = 0
@@ -427,6 +432,8 @@ def simulate(
                 log = run.log
                 for row in map(recorder.row, range(k, run.count)):
                     vehicle = {"vehicle_pose": log.vehicle_pose[row].copy()} if floating else {}
+                    if holding:
+                        vehicle["thrust"] = log.thrust[row].copy()
                     observer(log.t[row], log.q[row].copy(), log.q_des[row].copy(), **vehicle)
             if run.count - recorder.collected >= recorder.pending_limit:
                 recorder.collect(run.count)

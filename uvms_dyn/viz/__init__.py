@@ -7,6 +7,8 @@ package, like ``import uvms_dyn``, works without it.
 * :class:`ArmScene` (:mod:`.scene`): the arm, its ghost at the desired
   configuration, AUV (or the vehicle the arm rides, from its geometry), pool, current
   and force arrows, claw-tip trail (and the vehicle origin's).
+* :class:`StationScene` (:mod:`.station`): the scene of a vehicle in dynamic positioning,
+  with its thrusters' arrows and its set-point's ghost.
 * :class:`MeshcatServer` (:mod:`.server`): a server on 127.0.0.1 that stops for sure.
 * :class:`LiveView` (:mod:`.live`): the simulator's observer.
 * :func:`make_playback`, :func:`playback_from_record`, :func:`load_playback`,
@@ -29,12 +31,14 @@ from uvms_dyn.viz.playback import (
 )
 from uvms_dyn.viz.scene import ArmScene, send_poses
 from uvms_dyn.viz.server import MeshcatServer
+from uvms_dyn.viz.station import StationScene
 
 __all__ = [
     "ArmScene",
     "LiveView",
     "MeshcatServer",
     "Playback",
+    "StationScene",
     "load_playback",
     "make_playback",
     "playback_from_record",

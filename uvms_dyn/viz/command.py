@@ -10,7 +10,9 @@
   command says where.
 
 With a vehicle (``--vehicle``, ``base.vehicle``; a run directory of a floating run) the
-scene is the arm mounted on it, in the run's pool, the camera on the vehicle's start.
+scene is the arm mounted on it, in the run's pool, the camera on the vehicle's start; a
+vehicle in dynamic positioning shows its thrusters' arrows and its set-point's ghost
+(:mod:`uvms_dyn.viz.station`).
 
 The server stops when the command ends, on Ctrl-C and on errors.
 """
@@ -39,6 +41,7 @@ from uvms_dyn.viz.playback import (
 )
 from uvms_dyn.viz.scene import ArmScene
 from uvms_dyn.viz.server import DEFAULT_PORT, MeshcatServer
+from uvms_dyn.viz.station import StationScene
 
 
 def view_run(run_dir: str | Path, html: str | Path | None, speed: float | None,
@@ -112,7 +115,8 @@ def view_live(
         if wait:
             print("waiting for a browser (press Ctrl-C to stop) ...", flush=True)
             server.wait_for_browser(timeout=None)
-        live = LiveView(scene, vis, speed=speed, current=current.velocity)
+        setpoint = scenario.base.dp.setpoint.configuration if scenario.base.holding else None
+        live = LiveView(scene, vis, speed=speed, current=current.velocity, setpoint=setpoint)
         try:
             record = simulate(scenario, controller, observer=live)
         except SimulationStopped as exc:
@@ -150,9 +154,13 @@ def view_live(
 
 
 def _scene(scenario: Scenario, current: np.ndarray) -> ArmScene:
-    """The scene of a scenario's arm, on its vehicle if it floats; ``current`` [m/s], (3,)."""
+    """The scene of a scenario's arm, on its vehicle if it floats; ``current`` [m/s], (3,).
+
+    A vehicle in dynamic positioning's is a :class:`~uvms_dyn.viz.station.StationScene`.
+    """
     base = scenario.base
     if not base.floating:
         return ArmScene(scenario.system, current=current)
-    return ArmScene(scenario.system, current=current, pool=base.pool,
-                    vehicle_start=base.initial.configuration)  # fmt: skip
+    kind = StationScene if base.holding else ArmScene
+    return kind(scenario.system, current=current, pool=base.pool,
+                vehicle_start=base.initial.configuration)  # fmt: skip

@@ -3,7 +3,10 @@
 :class:`LiveView` is the simulator's observer (:data:`uvms_dyn.experiment.loop.Observer`):
 ``simulate(..., observer=LiveView(...))`` calls it at every controller sample
 with ``(t, q, q_des)``, and on a floating base with the vehicle's pose as well
-(``vehicle_pose=``), so that the vehicle moves with the arm and draws its trail. It
+(``vehicle_pose=``), so that the vehicle moves with the arm and draws its trail; a vehicle in
+dynamic positioning adds its thrusters' thrusts (``thrust=``), which a
+:class:`~uvms_dyn.viz.station.StationScene` draws as arrows, with the ghost of the
+set-point the view is given. It
 paces the simulation to real time × ``speed`` (or lets it run as fast as it can) and
 makes at most ``fps`` frames per wall-clock second. A frame's transforms go to the
 server from a background thread, which sends only what changed and skips to the newest
@@ -25,7 +28,8 @@ import numpy as np
 
 from uvms_dyn.errors import InputError, ViewerError
 from uvms_dyn.viz.playback import TRAIL_PIECE_FRAMES
-from uvms_dyn.viz.scene import ArmScene, send_poses
+from uvms_dyn.viz.scene import ArmScene, send_poses, unit_pose
+from uvms_dyn.viz.station import StationScene
 
 logger = logging.getLogger(__name__)
 
@@ -112,13 +116,18 @@ class LiveView:
         current: World current velocity [m/s] at a time [s], shape (3,), to
             turn the current arrow (e.g. the scenario's current model's
             ``velocity``), or None to keep the arrow still.
+        setpoint: The DP's set-point in the world [x y z [m], quaternion (x, y, z, w)],
+            shape (7,) (e.g. ``scenario.base.dp.setpoint.configuration``), where a
+            :class:`~uvms_dyn.viz.station.StationScene` draws the vehicle's ghost; None: no
+            ghost.
         background: Send from a background thread (False: send each frame
             before returning, e.g. into a command recorder).
         clock: Monotonic wall clock [s] (``time.monotonic``).
         sleep: Sleeps a number of seconds (``time.sleep``).
 
     Raises:
-        InputError: a non-positive speed or frame rate.
+        InputError: a non-positive speed or frame rate, or a set-point that is not a pose
+            (7 finite numbers, a quaternion not zero) or whose scene draws no station keeping.
     """
 
     def __init__(
@@ -128,6 +137,7 @@ class LiveView:
         speed: float | None = 1.0,
         fps: float = DEFAULT_FPS,
         current: Callable[[float], np.ndarray] | None = None,
+        setpoint: np.ndarray | None = None,
         background: bool = True,
         clock: Callable[[], float] = time.monotonic,
         sleep: Callable[[float], None] = time.sleep,
@@ -140,12 +150,18 @@ class LiveView:
         self.speed = speed
         self.period = 1.0 / fps
         self.current = current
+        self._station: dict[str, np.ndarray] = {}
+        if setpoint is not None:
+            if not isinstance(scene, StationScene):
+                raise InputError("setpoint: the scene draws no station keeping; a vehicle in "
+                                 "dynamic positioning is drawn in a StationScene")
+            self._station["setpoint"] = unit_pose("setpoint", setpoint)
         self._clock = clock
         self._sleep = sleep
         self._sender = _Sender(scene, vis, background)
         self._start: tuple[float, float] | None = None
         self._last_frame: float | None = None
-        self._latest: tuple[float, np.ndarray, np.ndarray, np.ndarray | None] | None = None
+        self._latest: tuple[float, np.ndarray, np.ndarray, dict[str, np.ndarray]] | None = None
         self._drawn_latest = False
         self._piece: dict[str, list[np.ndarray]] = {trail: [] for trail in scene.trails}
         self._pieces = dict.fromkeys(scene.trails, 0)
@@ -161,7 +177,12 @@ class LiveView:
         return self._sender.failure
 
     def __call__(
-        self, t: float, q: np.ndarray, q_des: np.ndarray, vehicle_pose: np.ndarray | None = None
+        self,
+        t: float,
+        q: np.ndarray,
+        q_des: np.ndarray,
+        vehicle_pose: np.ndarray | None = None,
+        thrust: np.ndarray | None = None,
     ) -> None:
         """Observe one controller sample.
 
@@ -171,9 +192,22 @@ class LiveView:
             q_des: Desired joint positions [rad], shape (nv,).
             vehicle_pose: The vehicle's body frame in the world [x y z [m], quaternion
                 (x, y, z, w)], shape (7,): given on a floating base, None on a fixed one.
+            thrust: Each thruster's thrust [N], shape (nt,), in the vehicle file's order:
+                given in dynamic positioning (the scene a
+                :class:`~uvms_dyn.viz.station.StationScene`), else None.
+
+        Raises:
+            InputError: thrusts for a scene that draws no thrusters.
         """
-        pose = None if vehicle_pose is None else np.array(vehicle_pose, dtype=float)
-        self._latest = (float(t), np.array(q, dtype=float), np.array(q_des, dtype=float), pose)
+        if thrust is not None and not isinstance(self.scene, StationScene):
+            raise InputError("thrust: the scene draws no thrusters; a vehicle in dynamic "
+                             "positioning is drawn in a StationScene")
+        base = {}
+        if vehicle_pose is not None:
+            base["vehicle_pose"] = np.array(vehicle_pose, dtype=float)
+        if thrust is not None:
+            base["thrust"] = np.array(thrust, dtype=float)
+        self._latest = (float(t), np.array(q, dtype=float), np.array(q_des, dtype=float), base)
         self._drawn_latest = False
         if self.failure is not None:
             return
@@ -203,13 +237,13 @@ class LiveView:
     def _frame(self) -> None:
         if self._latest is None:
             return
-        t, q, q_des, vehicle_pose = self._latest
+        t, q, q_des, base = self._latest
         self._drawn_latest = True
-        poses = self.scene.poses(q, q_des, vehicle_pose=vehicle_pose)
+        poses = self.scene.poses(q, q_des, **base, **self._station)
         if self.current is not None:
             poses.update(self.scene.current_arrow(self.current(t)))
         pieces = []
-        for trail, point in self.scene.trail_points(q, vehicle_pose).items():
+        for trail, point in self.scene.trail_points(q, base.get("vehicle_pose")).items():
             piece = self._piece[trail]
             piece.append(point)
             if len(piece) > TRAIL_PIECE_FRAMES:

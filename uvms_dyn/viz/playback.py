@@ -1,14 +1,17 @@
 """Recorded playback: a meshcat animation of a motion, and the standalone page that plays it.
 
 A :class:`Playback` holds plain arrays (times, configurations, desired
-configurations, optionally the vehicle's poses, the current and per-link forces); build
-one with :func:`make_playback`, from a run record with :func:`playback_from_record`,
-or read a run directory and its scene with :func:`load_playback`.
+configurations, optionally the vehicle's poses, the current and per-link forces, and of a
+vehicle in dynamic positioning its thrusters' thrusts and its set-point); build one with
+:func:`make_playback`, from a run record with :func:`playback_from_record`, or read a run
+directory and its scene with :func:`load_playback`.
 :func:`record_playback` resamples it at up to ``rate`` frames per simulated
 second and turns the scene's node transforms into meshcat keyframes (the
 browser interpolates between them), so the page plays at real time × ``speed``
 with the trails (the claw tip's, and the vehicle origin's on a floating base) growing
-as the arm and the vehicle move. :func:`playback_html`
+as the arm and the vehicle move; a vehicle in DP's thrust arrows and set-point ghost
+(:class:`~uvms_dyn.viz.station.StationScene`) follow the recorded thrusts and set-points.
+:func:`playback_html`
 returns a page that plays from ``file://`` with no server
 (:func:`uvms_dyn.viz.backend.standalone_html`); :func:`write_run_html` writes it for a
 run directory, and :func:`playback_page` (the one call of ``uvms run … --html`` and
@@ -33,6 +36,7 @@ from uvms_dyn.plant.urdf import load_arm
 from uvms_dyn.plant.vehicle_urdf import load_vehicle
 from uvms_dyn.viz.backend import CommandRecorder, import_meshcat, standalone_html
 from uvms_dyn.viz.scene import ArmScene, send_poses
+from uvms_dyn.viz.station import StationScene
 
 DEFAULT_RATE = 30.0
 DEFAULT_MAX_FRAMES = 3000
@@ -56,6 +60,10 @@ class Playback:
         caption: One line shown on the page (scenario, controller, status).
         vehicle_pose: The vehicle's body frame in the world, [x y z [m], quaternion
             (x, y, z, w)], shape (N, 7), for an arm on a vehicle; None on a fixed base.
+        thrust: Each thruster's thrust [N], shape (N, nt), in the vehicle file's order, for
+            a vehicle in dynamic positioning; None without.
+        dp_setpoint: The DP's set-point in the world [x y z [m], quaternion (x, y, z, w)],
+            shape (N, 7), for a vehicle in dynamic positioning; None without.
     """
 
     t: np.ndarray
@@ -65,6 +73,8 @@ class Playback:
     link_forces: Mapping[str, np.ndarray] = field(default_factory=dict)
     caption: str = ""
     vehicle_pose: np.ndarray | None = None
+    thrust: np.ndarray | None = None
+    dp_setpoint: np.ndarray | None = None
 
     @property
     def duration(self) -> float:
@@ -98,6 +108,8 @@ def make_playback(
     link_forces: Mapping[str, Any] | None = None,
     caption: str = "",
     vehicle_pose: Any = None,
+    thrust: Any = None,
+    dp_setpoint: Any = None,
 ) -> Playback:
     """Validate arrays into a :class:`Playback`.
 
@@ -110,9 +122,14 @@ def make_playback(
         caption: One line shown on the page.
         vehicle_pose: The vehicle's poses in the world [x y z [m], quaternion (x, y, z,
             w)], shape (N, 7), or None (a fixed base). Quaternions are normalised when drawn.
+        thrust: Each thruster's thrust [N], shape (N, nt), or None (no DP); needs
+            ``vehicle_pose`` and ``dp_setpoint``.
+        dp_setpoint: The DP's set-point in the world [x y z [m], quaternion (x, y, z, w)],
+            shape (N, 7), or None (no DP); needs ``thrust``.
 
     Raises:
-        InputError: a wrong shape, a non-finite value, or times not increasing.
+        InputError: a wrong shape, a non-finite value, times not increasing, or thrusts
+            without the vehicle's poses or without the set-point (or the set-point alone).
     """
     times = _floats("t", t)
     if times.ndim != 1 or times.size == 0:
@@ -131,6 +148,18 @@ def make_playback(
         str(link): _samples(f"link_forces[{link!r}]", value, count, 3)
         for link, value in (link_forces or {}).items()
     }
+    given = {"thrust": thrust, "dp_setpoint": dp_setpoint, "vehicle_pose": vehicle_pose}
+    if thrust is not None or dp_setpoint is not None:
+        missing = [name for name, value in given.items() if value is None]
+        if missing:
+            raise InputError(f"{', '.join(missing)}: a vehicle in dynamic positioning needs "
+                             "thrust, dp_setpoint and vehicle_pose")
+    thrusts = None
+    if thrust is not None:
+        thrusts = _floats("thrust", thrust)
+        if thrusts.ndim != 2:
+            raise InputError(f"thrust: expected shape ({count}, nt), got {thrusts.shape}")
+        thrusts = _samples("thrust", thrusts, count, thrusts.shape[1])
     return Playback(
         t=times,
         q=_samples("q", positions, count, nv),
@@ -140,6 +169,9 @@ def make_playback(
         caption=caption,
         vehicle_pose=None if vehicle_pose is None else _samples("vehicle_pose", vehicle_pose,
                                                                 count, 7),
+        thrust=thrusts,
+        dp_setpoint=None if dp_setpoint is None else _samples("dp_setpoint", dp_setpoint,
+                                                              count, 7),
     )
 
 
@@ -149,7 +181,9 @@ def playback_from_record(record: Any, where: str = "run") -> Playback:
     A diverged run is replayed up to its last finite sample. The current is
     rebuilt from the run's scenario (``water.current``), so that the arrow
     turns as it did in the simulation. A floating run's playback holds the vehicle's
-    poses, and its caption says how far the vehicle's origin got from its start.
+    poses, and its caption says how far the vehicle's origin got from its start; a run in
+    dynamic positioning's holds the thrusts and the set-points too, and its caption says
+    how far the origin got from the set-point's.
 
     Args:
         record: The run.
@@ -161,8 +195,9 @@ def playback_from_record(record: Any, where: str = "run") -> Playback:
     from uvms_dyn.plant.water import make_current
 
     finite = np.isfinite(record.q).all(axis=1) & np.isfinite(record.q_des).all(axis=1)
-    if record.floating:
-        finite &= np.isfinite(record.vehicle_pose).all(axis=1)
+    for array in (record.vehicle_pose, record.thrust, record.dp_setpoint):
+        if array is not None:
+            finite &= np.isfinite(array).all(axis=1)
     count = int(np.argmin(finite)) if not finite.all() else finite.size
     if count == 0:
         raise RunRecordError(f"{where}: no sample with a finite configuration to replay")
@@ -179,14 +214,18 @@ def playback_from_record(record: Any, where: str = "run") -> Playback:
         f"{record.status} (replayed up to t = {record.t[count - 1]:.3f} s)"
     )
     caption = f"{record.scenario_name} · {record.controller} · {status}"
-    poses = None
+    poses = thrust = setpoint = None
     if record.floating:
         poses = record.vehicle_pose[:count]
         drift = float(np.max(np.linalg.norm(poses[:, :3] - poses[0, :3], axis=1)))
         caption += f" · vehicle drift up to {drift:.3f} m"
+    if record.thrust is not None:
+        thrust, setpoint = record.thrust[:count], record.dp_setpoint[:count]
+        error = float(np.max(np.linalg.norm(poses[:, :3] - setpoint[:, :3], axis=1)))
+        caption += f" · off its set-point up to {error:.3f} m"
     return make_playback(
         record.t[:count], record.q[:count], record.q_des[:count], current,
-        caption=caption, vehicle_pose=poses,
+        caption=caption, vehicle_pose=poses, thrust=thrust, dp_setpoint=setpoint,
     )
 
 
@@ -197,11 +236,13 @@ def load_playback(run_dir: str | Path) -> tuple[Playback, ArmScene]:
         The playback (see :func:`playback_from_record`) and the scene of the arm the run
         used (the URDF named by the run's scenario); on a floating run that arm is
         mounted on the run's vehicle (``base.vehicle``, ``base.mount``), in the run's pool
-        (``base.pool``), the camera on the vehicle's first recorded pose.
+        (``base.pool``), the camera on the vehicle's first recorded pose; on a run in
+        dynamic positioning the scene is a :class:`~uvms_dyn.viz.station.StationScene`.
 
     Raises:
         RunRecordError: not a run directory, missing or malformed fields, no
-            finite sample, or an arm, vehicle, pool or current that cannot be rebuilt.
+            finite sample, an arm, vehicle, pool or current that cannot be rebuilt, or
+            thrusts of another number of thrusters than the vehicle's.
     """
     from uvms_dyn.experiment.record import load_run
 
@@ -220,11 +261,16 @@ def load_playback(run_dir: str | Path) -> tuple[Playback, ArmScene]:
     if playback.vehicle_pose is None:
         return playback, ArmScene(arm)
     base = record.scenario.get("base", {})
+    kind = ArmScene if playback.thrust is None else StationScene
     try:
-        scene = ArmScene(_mounted(arm, base), pool=base.get("pool"),
-                         vehicle_start=playback.vehicle_pose[0])  # fmt: skip
+        scene = kind(_mounted(arm, base), pool=base.get("pool"),
+                     vehicle_start=playback.vehicle_pose[0])  # fmt: skip
     except UvmsError as exc:
         raise RunRecordError(f"{where / 'scenario.toml'}: base: {exc}") from None
+    if playback.thrust is not None and playback.thrust.shape[1] != len(scene.thrusters):
+        raise RunRecordError(f"{where / 'trajectory.npz'}: thrust has {playback.thrust.shape[1]} "
+                             f"columns; the vehicle {scene.arm.vehicle.name!r} "
+                             f"({scene.arm.vehicle.path}) has {len(scene.thrusters)} thrusters")
     return playback, scene
 
 
@@ -327,14 +373,16 @@ def record_playback(
 
     Every frame's transforms come from the system configuration at the frame's time
     (:meth:`ArmScene.poses`): the joint angles, after the vehicle's pose on a floating
-    base. Each trail of the scene (:attr:`ArmScene.trails`) is drawn whole, in pieces of
-    :data:`TRAIL_PIECE_FRAMES` frames, each growing from its first point while its
-    frames play.
+    base; in dynamic positioning with the thrusts and the set-point
+    (:meth:`StationScene.poses <uvms_dyn.viz.station.StationScene.poses>`), resampled
+    linearly like the rest. Each trail of the scene (:attr:`ArmScene.trails`) is drawn
+    whole, in pieces of :data:`TRAIL_PIECE_FRAMES` frames, each growing from its first
+    point while its frames play.
 
     Args:
         vis: A ``meshcat.Visualizer`` on which ``scene.draw`` was called.
         scene: The scene of the playback's arm (on its vehicle, if the playback has
-            vehicle poses).
+            vehicle poses; a :class:`~uvms_dyn.viz.station.StationScene` if it has thrusts).
         playback: The motion.
         speed: Simulated seconds per second of playback (> 0).
         rate: Frames per simulated second (fewer for long runs, see ``max_frames``).
@@ -347,7 +395,8 @@ def record_playback(
     Raises:
         InputError: a non-positive speed or rate, or a playback whose shapes
             do not fit the scene's arm (or that has vehicle poses where the scene has
-            no vehicle, or none where it has one).
+            no vehicle, or none where it has one; or thrusts where the scene draws none,
+            or of another number of thrusters).
     """
     if not (np.isfinite(speed) and speed > 0.0):
         raise InputError(f"speed: expected a finite number > 0, got {speed}")
@@ -355,6 +404,14 @@ def record_playback(
     if playback.q.shape[1] != nv:
         raise InputError(f"playback q has {playback.q.shape[1]} joints per sample; "
                          f"the arm {scene.arm.name!r} has {nv}")
+    if playback.thrust is not None:
+        if not isinstance(scene, StationScene):
+            raise InputError("playback thrust: the scene draws no thrusters; draw a vehicle "
+                             "in dynamic positioning in a StationScene")
+        if playback.thrust.shape[1] != len(scene.thrusters):
+            raise InputError(f"playback thrust has {playback.thrust.shape[1]} thrusters per "
+                             f"sample; the vehicle {scene.arm.vehicle.name!r} has "
+                             f"{len(scene.thrusters)}")
     mc = import_meshcat()
     times = frame_times(playback, rate, max_frames)
     q = _resample(playback.t, playback.q, times)
@@ -363,12 +420,17 @@ def record_playback(
     poses = [None] * times.size if playback.vehicle_pose is None else list(
         _resample_poses(playback.t, playback.vehicle_pose, times)
     )
+    station = {} if playback.thrust is None else {
+        "thrust": _resample(playback.t, playback.thrust, times),
+        "setpoint": _resample_poses(playback.t, playback.dp_setpoint, times),
+    }
     frames = [
         scene.poses(
             q[k],
             None if q_des is None else q_des[k],
             {link: force[k] for link, force in forces.items()},
             vehicle_pose=poses[k],
+            **{name: values[k] for name, values in station.items()},
         )
         for k in range(times.size)
     ]

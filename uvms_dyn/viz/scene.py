@@ -86,8 +86,9 @@ TRAIL_ROOTS = {"tip": f"{ROOT}/trail", "vehicle": f"{ROOT}/vehicle_trail"}
 #: Radius [m] of the dots at the start and the end of the vehicle's trail.
 VEHICLE_DOT_RADIUS = 0.03
 
-_HIDDEN = np.diag([1e-6, 1e-6, 1e-6, 1.0])
-_HIDDEN.setflags(write=False)
+#: The transform of a hidden node: scaled to nothing at the world origin, shape (4, 4).
+HIDDEN = np.diag([1e-6, 1e-6, 1e-6, 1.0])
+HIDDEN.setflags(write=False)
 _ARROW_SHAFT_RADIUS = 0.012
 _ARROW_HEAD_RADIUS = 0.03
 _ARROW_HEAD_LENGTH = 0.08
@@ -176,7 +177,7 @@ def arrow_transforms(origin: np.ndarray, vector_m: np.ndarray) -> tuple[np.ndarr
     if length < 1e-6:
         # Hidden at the world origin: the same transform whatever the origin,
         # so that a live view need not resend it.
-        return _HIDDEN.copy(), _HIDDEN.copy()
+        return HIDDEN.copy(), HIDDEN.copy()
     rotation = pin.Quaternion.FromTwoVectors(_Y_AXIS, vector_m / length).matrix()
     head_length = min(_ARROW_HEAD_LENGTH, 0.5 * length)
     shaft_length = length - head_length
@@ -196,8 +197,12 @@ def _translation(xyz: np.ndarray) -> np.ndarray:
     return matrix
 
 
-def _unit_pose(name: str, pose: Any) -> np.ndarray:
-    """A pose [x y z [m], quaternion (x, y, z, w)], shape (7,), with its quaternion normalised."""
+def unit_pose(name: str, pose: Any) -> np.ndarray:
+    """A pose [x y z [m], quaternion (x, y, z, w)], shape (7,), with its quaternion normalised.
+
+    Raises:
+        InputError: not 7 finite numbers, or a zero quaternion (``name`` in the message).
+    """
     pose = vector(name, pose, FREE_FLYER_Q)
     norm = float(np.linalg.norm(pose[3:]))
     if norm < 1e-9:
@@ -206,7 +211,7 @@ def _unit_pose(name: str, pose: Any) -> np.ndarray:
     return np.concatenate([pose[:3], pose[3:] / norm])
 
 
-def _pose_matrix(pose: np.ndarray) -> np.ndarray:
+def pose_matrix(pose: np.ndarray) -> np.ndarray:
     """Homogeneous transform (4, 4) of a unit pose [x y z, qx qy qz qw], shape (7,)."""
     x, y, z, w = pose[3:]
     matrix = _translation(pose[:3])
@@ -302,10 +307,10 @@ class ArmScene:
             self.camera_target, self.camera_offset = CAMERA_TARGET, CAMERA_OFFSET
             self.pool_center, self.pool_size = POOL_CENTER, POOL_SIZE
         else:
-            start = _unit_pose("vehicle_start", [0, 0, 0, 0, 0, 0, 1] if vehicle_start is None
+            start = unit_pose("vehicle_start", [0, 0, 0, 0, 0, 0, 1] if vehicle_start is None
                                else vehicle_start)  # fmt: skip
             self.vehicle_start = start
-            body = _pose_matrix(start)
+            body = pose_matrix(start)
             self.camera_target = (body @ self._mount() @ np.append(CAMERA_TARGET, 1.0))[:3]
             yaw = np.arctan2(body[1, 0], body[0, 0])
             self.camera_offset = pin.rpy.rpyToMatrix(0.0, 0.0, yaw) @ CAMERA_OFFSET
@@ -379,7 +384,7 @@ class ArmScene:
         if vehicle_pose is None:
             raise InputError(f"vehicle_pose: the arm rides the vehicle "
                              f"{self.arm.vehicle.name!r}; expected its pose, shape (7,)")
-        return np.concatenate([_unit_pose("vehicle_pose", vehicle_pose), joints])
+        return np.concatenate([unit_pose("vehicle_pose", vehicle_pose), joints])
 
     def _joint_placements(self, configuration: np.ndarray) -> list[np.ndarray]:
         pin.forwardKinematics(self._model, self._data, configuration)
@@ -403,7 +408,7 @@ class ArmScene:
         """
         points = {"tip": self.tip_position(q, vehicle_pose)}
         if self.vehicle_joint is not None:
-            points["vehicle"] = _unit_pose("vehicle_pose", vehicle_pose)[:3]
+            points["vehicle"] = unit_pose("vehicle_pose", vehicle_pose)[:3]
         return points
 
     def poses(
@@ -435,7 +440,7 @@ class ArmScene:
         placements = self._joint_placements(self.configuration(q, vehicle_pose))
         out = {self.body_path(j): placements[j] for j in self.body_joints}
         if q_des is None:
-            out.update({self.body_path(j, ghost=True): _HIDDEN for j in self.moving_joints})
+            out.update({self.body_path(j, ghost=True): HIDDEN for j in self.moving_joints})
         else:
             ghost = self._joint_placements(self.configuration(q_des, vehicle_pose, "q_des"))
             out.update({self.body_path(j, ghost=True): ghost[j] for j in self.moving_joints})
