@@ -75,6 +75,28 @@ def footprint(points: np.ndarray, shape: tuple[int, ...], scene=None,
     return mask
 
 
+def pose_matrix(pose) -> np.ndarray:
+    """Homogeneous transform (4, 4) of a pose [x y z [m], quaternion (x, y, z, w)], shape (7,)."""
+    x, y, z, w = np.asarray(pose[3:]) / np.linalg.norm(pose[3:])
+    matrix = np.eye(4)
+    matrix[:3, :3] = pin.Quaternion(w, x, y, z).matrix()
+    matrix[:3, 3] = pose[:3]
+    return matrix
+
+
+def hull_surface(pose) -> np.ndarray:
+    """World points [m], shape (k, 3), on uvic1's capsule hull (r 0.25 m, 1.8 m long)."""
+    angles = np.linspace(0.0, 2 * np.pi, 24, endpoint=False)
+    ring = np.column_stack([np.zeros(24), 0.25 * np.cos(angles), 0.25 * np.sin(angles)])
+    body = [ring + np.array([x, 0.0, 0.0]) for x in np.linspace(-0.65, 0.65, 14)]
+    for end in (-0.65, 0.65):
+        for polar in np.linspace(0.2, 1.4, 5):
+            body.append(np.column_stack([end + np.sign(end) * 0.25 * np.sin(polar) * np.ones(24),
+                                         np.cos(polar) * ring[:, 1], np.cos(polar) * ring[:, 2]]))
+    points = np.concatenate(body)
+    return (pose_matrix(pose) @ np.column_stack([points, np.ones(len(points))]).T).T[:, :3]
+
+
 def link_midpoints(arm, configuration) -> dict[str, np.ndarray]:
     """World midpoint [m] of each arm link's envelope at a model configuration, by joint name."""
     data = arm.create_data()

@@ -22,7 +22,14 @@ import pytest
 from tests.support import headless
 from tests.viz import floating_scene
 from tests.viz.fixed_scene import STORED, fingerprints
-from tests.viz.render import assert_arm_drawn, colour_mask, footprint, project
+from tests.viz.render import (
+    assert_arm_drawn,
+    colour_mask,
+    footprint,
+    hull_surface,
+    pose_matrix,
+    project,
+)
 from uvms_dyn import assets, load_arm
 from uvms_dyn.errors import InputError, RunRecordError
 from uvms_dyn.plant.system import mount_arm
@@ -74,14 +81,6 @@ def recording_visualizer():
 def decoded(recorder):
     unpack = import_meshcat().umsgpack.unpackb
     return [unpack(command) for command in recorder.commands]
-
-
-def pose_matrix(pose) -> np.ndarray:
-    x, y, z, w = np.asarray(pose[3:]) / np.linalg.norm(pose[3:])
-    matrix = np.eye(4)
-    matrix[:3, :3] = pin.Quaternion(w, x, y, z).matrix()
-    matrix[:3, 3] = pose[:3]
-    return matrix
 
 
 def line_points(command) -> np.ndarray:
@@ -327,19 +326,6 @@ def test_live_view_draws_the_vehicle_the_simulator_reports(tmp_path):
 
 
 # --------------------------------------------------------------------------- in a browser
-
-
-def hull_surface(pose) -> np.ndarray:
-    """World points [m], shape (k, 3), on uvic1's capsule hull (r 0.25 m, 1.8 m long)."""
-    angles = np.linspace(0.0, 2 * np.pi, 24, endpoint=False)
-    ring = np.column_stack([np.zeros(24), 0.25 * np.cos(angles), 0.25 * np.sin(angles)])
-    body = [ring + np.array([x, 0.0, 0.0]) for x in np.linspace(-0.65, 0.65, 14)]
-    for end in (-0.65, 0.65):
-        for polar in np.linspace(0.2, 1.4, 5):
-            body.append(np.column_stack([end + np.sign(end) * 0.25 * np.sin(polar) * np.ones(24),
-                                         np.cos(polar) * ring[:, 1], np.cos(polar) * ring[:, 2]]))
-    points = np.concatenate(body)
-    return (pose_matrix(pose) @ np.column_stack([points, np.ones(len(points))]).T).T[:, :3]
 
 
 def dot_pixels(image: np.ndarray, where: np.ndarray, radius: int = 4) -> int:

@@ -61,11 +61,11 @@ FORWARD_COLOR = 0x5CC81E
 """Colour of the arrow of a positive thrust (along the thruster's direction d): lime green."""
 REVERSE_COLOR = 0xE0306A
 """Colour of the arrow of a negative thrust (along −d): rose."""
-XRAY_OPACITY = 0.3
+XRAY_OPACITY = 0.4
 """Opacity of an arrow's copy drawn over everything."""
 SETPOINT_COLOR = 0xA8D8F0
 """Colour of the set-point's ghost: pale blue."""
-SETPOINT_OPACITY = 0.3
+SETPOINT_OPACITY = 0.25
 """Opacity of the set-point's ghost (fainter than the ghost arm's: it wraps a whole hull)."""
 HULLS_PER_FULL_THRUST = 2.0
 """Length of a full-thrust arrow, in hull lengths."""
