@@ -387,5 +387,8 @@ def test_uvms_view_draws_the_vehicle_live_and_in_the_run_s_page(tmp_path, capsys
         commands = [unpack(base64.b64decode(command)) for command in encoded]
         objects = {c["path"] for c in commands if c["type"] == "set_object"}
         assert {"/uvms/vehicle/uvic1/hull_0", "/uvms/vehicle_trail/00000"} <= objects
+        # DP, the default of a vehicle with thrusters: its thrust arrows and set-point's ghost
+        assert {"/uvms/vehicle/thrusters/surge_port/forward/shaft",
+                "/uvms/setpoint/uvic1/hull_0"} <= objects  # fmt: skip
         (animation,) = [c for c in commands if c["type"] == "set_animation"]
         assert "/uvms/vehicle" in {entry["path"] for entry in animation["animations"]}

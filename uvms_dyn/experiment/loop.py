@@ -81,9 +81,9 @@ On a floating base it is called with the vehicle's pose as well, as a keyword:
 ``observer(t, q, q_des, vehicle_pose=...)``, the vehicle's body frame in the world
 [x y z [m], quaternion (x, y, z, w)], shape (7,) (the record's ``vehicle_pose`` row); a
 vehicle in dynamic positioning adds each thruster's thrust, ``thrust=`` [N], shape (nt,),
-in the vehicle file's order (the record's ``thrust`` row). A fixed base's call is unchanged,
-and a passive vehicle's has no ``thrust``, so an observer of fixed-base runs needs no new
-argument, nor one of passive vehicles ``thrust``.
+in the vehicle file's order (the record's ``thrust`` row). A fixed base's call is unchanged
+and a passive vehicle's has no ``thrust``: an observer takes only the keywords of the bases it
+watches.
 """
 
 PROGRESS_MIN_DURATION = 5.0

@@ -5,13 +5,12 @@
 with ``(t, q, q_des)``, and on a floating base with the vehicle's pose as well
 (``vehicle_pose=``), so that the vehicle moves with the arm and draws its trail; a vehicle in
 dynamic positioning adds its thrusters' thrusts (``thrust=``), which a
-:class:`~uvms_dyn.viz.station.StationScene` draws as arrows, with the ghost of the
-set-point the view is given. It
-paces the simulation to real time × ``speed`` (or lets it run as fast as it can) and
-makes at most ``fps`` frames per wall-clock second. A frame's transforms go to the
-server from a background thread, which sends only what changed and skips to the newest
-frame when the server is slower than the simulation, so the simulation does not wait
-for the server. If the viewer fails (server gone), it logs one warning and stops
+:class:`~uvms_dyn.viz.station.StationScene` draws as arrows, with the ghost of the set-point
+the view is given. It paces the simulation to real time × ``speed`` (or lets it run as fast
+as it can) and makes at most ``fps`` frames per wall-clock second. A frame's transforms go to
+the server from a background thread, which sends only what changed and skips to the newest
+frame when the server is slower than the simulation, so the simulation does not wait for the
+server. If the viewer fails (server gone), it logs one warning and stops
 drawing; the simulation goes on and its result is kept. Call :meth:`LiveView.finish`
 after the simulation (also when it fails) before using the visualizer again.
 """
@@ -202,12 +201,12 @@ class LiveView:
         if thrust is not None and not isinstance(self.scene, StationScene):
             raise InputError("thrust: the scene draws no thrusters; a vehicle in dynamic "
                              "positioning is drawn in a StationScene")
-        base = {}
+        vehicle = {}
         if vehicle_pose is not None:
-            base["vehicle_pose"] = np.array(vehicle_pose, dtype=float)
+            vehicle["vehicle_pose"] = np.array(vehicle_pose, dtype=float)
         if thrust is not None:
-            base["thrust"] = np.array(thrust, dtype=float)
-        self._latest = (float(t), np.array(q, dtype=float), np.array(q_des, dtype=float), base)
+            vehicle["thrust"] = np.array(thrust, dtype=float)
+        self._latest = (float(t), np.array(q, dtype=float), np.array(q_des, dtype=float), vehicle)
         self._drawn_latest = False
         if self.failure is not None:
             return
@@ -237,13 +236,13 @@ class LiveView:
     def _frame(self) -> None:
         if self._latest is None:
             return
-        t, q, q_des, base = self._latest
+        t, q, q_des, vehicle = self._latest
         self._drawn_latest = True
-        poses = self.scene.poses(q, q_des, **base, **self._station)
+        poses = self.scene.poses(q, q_des, **vehicle, **self._station)
         if self.current is not None:
             poses.update(self.scene.current_arrow(self.current(t)))
         pieces = []
-        for trail, point in self.scene.trail_points(q, base.get("vehicle_pose")).items():
+        for trail, point in self.scene.trail_points(q, vehicle.get("vehicle_pose")).items():
             piece = self._piece[trail]
             piece.append(point)
             if len(piece) > TRAIL_PIECE_FRAMES:

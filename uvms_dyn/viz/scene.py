@@ -32,6 +32,9 @@ Scene graph (all under ``/uvms``, world frame z up, [m]):
   drawn over everything (the origin lies inside the hull), from the dot
   ``vehicle_start`` (where the origin started) to the dot ``vehicle/origin`` (where it is).
 
+A vehicle in dynamic positioning adds its thrust arrows (``vehicle/thrusters/…``) and its
+set-point's ghost (``setpoint/…``): :class:`~uvms_dyn.viz.station.StationScene`.
+
 Assumptions (decoration only, not in the paper): the AUV hull of a fixed base is a 1.8 m
 long, 0.25 m radius cylinder resting on the mount, ending 0.1 m behind the neck axis so
 that the raised arm clears it; the mount sits 1.5 m below the water surface, centred
@@ -308,7 +311,7 @@ class ArmScene:
             self.pool_center, self.pool_size = POOL_CENTER, POOL_SIZE
         else:
             start = unit_pose("vehicle_start", [0, 0, 0, 0, 0, 0, 1] if vehicle_start is None
-                               else vehicle_start)  # fmt: skip
+                              else vehicle_start)  # fmt: skip
             self.vehicle_start = start
             body = pose_matrix(start)
             self.camera_target = (body @ self._mount() @ np.append(CAMERA_TARGET, 1.0))[:3]

@@ -10,12 +10,12 @@ holds station with its thrusters (``[base] kind = "dp"``). Besides what the arm'
   (``forward``, f > 0, :data:`FORWARD_COLOR`) or along −d (``reverse``, f < 0,
   :data:`REVERSE_COLOR`), |f| · :attr:`StationScene.thrust_scale` long. Children of the
   vehicle's node, their transforms are in the body frame (FLU, [m]), so they move with the
-  vehicle. An arrow shorter than twice its head is the arrow of that length scaled down about
-  r, so that it shrinks smoothly to nothing; the arrow of the other sign, and both at f = 0,
-  sit collapsed on r (scale 1e-6): no arrow for no thrust, and in a playback an arrow whose
-  thrust changes sign shrinks into r while the other grows out of it. Each arrow carries an
-  x-ray copy (``…/shaft/xray``, ``…/head/xray``; translucent, drawn over everything), so that
-  the parts inside the hull or behind it still show, faintly.
+  vehicle. An arrow shorter than twice its head is the full-size arrow of twice the head's
+  length scaled down about r, so that it shrinks smoothly to nothing; the arrow of the other
+  sign, and both at f = 0, sit collapsed on r (scale 1e-6): no arrow for no thrust, and in a
+  playback an arrow whose thrust changes sign shrinks into r while the other grows out of it.
+  Each arrow carries an x-ray copy (``…/shaft/xray``, ``…/head/xray``; translucent, drawn
+  over everything), so that the parts inside the hull or behind it still show, faintly.
 * ``setpoint/<geometry>``: the ghost of the vehicle, a translucent copy of its own visual
   geometry (not the arm's base) in :data:`SETPOINT_COLOR`, slightly inflated (as the ghost
   arm) so that it wraps the hull where both coincide; node ``setpoint`` is the set-point's
@@ -113,7 +113,8 @@ def arrow_along(
     """Transforms of a thrust arrow's shaft (unit-height cylinder) and head (cone), shape (4, 4).
 
     The arrow runs from ``origin`` along ``rotation``'s y axis; an arrow shorter than twice
-    its head is the arrow of that length scaled down about the origin, by at least 1e-6.
+    its head is the arrow of twice the head's length scaled down about the origin (by a
+    factor of at least 1e-6, so that no transform is singular).
 
     Args:
         origin: The arrow's tail [m], shape (3,).
