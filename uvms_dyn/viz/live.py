@@ -21,7 +21,7 @@ import logging
 import threading
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -36,6 +36,16 @@ DEFAULT_FPS = 30.0
 
 Piece = tuple[str, int, np.ndarray]
 """A trail piece to draw: (trail name, piece index, world points [m] of shape (k, 3))."""
+
+
+class _Sample(NamedTuple):
+    """One observed sample (see :meth:`LiveView.__call__`)."""
+
+    t: float
+    q: np.ndarray
+    q_des: np.ndarray
+    vehicle_pose: np.ndarray | None
+    thrust: np.ndarray | None
 
 
 class _Sender:
@@ -149,18 +159,18 @@ class LiveView:
         self.speed = speed
         self.period = 1.0 / fps
         self.current = current
-        self._station: dict[str, np.ndarray] = {}
+        self.setpoint = None
         if setpoint is not None:
             if not isinstance(scene, StationScene):
                 raise InputError("setpoint: the scene draws no station keeping; a vehicle in "
                                  "dynamic positioning is drawn in a StationScene")
-            self._station["setpoint"] = unit_pose("setpoint", setpoint)
+            self.setpoint = unit_pose("setpoint", setpoint)
         self._clock = clock
         self._sleep = sleep
         self._sender = _Sender(scene, vis, background)
         self._start: tuple[float, float] | None = None
         self._last_frame: float | None = None
-        self._latest: tuple[float, np.ndarray, np.ndarray, dict[str, np.ndarray]] | None = None
+        self._latest: _Sample | None = None
         self._drawn_latest = False
         self._piece: dict[str, list[np.ndarray]] = {trail: [] for trail in scene.trails}
         self._pieces = dict.fromkeys(scene.trails, 0)
@@ -201,12 +211,11 @@ class LiveView:
         if thrust is not None and not isinstance(self.scene, StationScene):
             raise InputError("thrust: the scene draws no thrusters; a vehicle in dynamic "
                              "positioning is drawn in a StationScene")
-        vehicle = {}
-        if vehicle_pose is not None:
-            vehicle["vehicle_pose"] = np.array(vehicle_pose, dtype=float)
-        if thrust is not None:
-            vehicle["thrust"] = np.array(thrust, dtype=float)
-        self._latest = (float(t), np.array(q, dtype=float), np.array(q_des, dtype=float), vehicle)
+        self._latest = _Sample(
+            float(t), np.array(q, dtype=float), np.array(q_des, dtype=float),
+            None if vehicle_pose is None else np.array(vehicle_pose, dtype=float),
+            None if thrust is None else np.array(thrust, dtype=float),
+        )  # fmt: skip
         self._drawn_latest = False
         if self.failure is not None:
             return
@@ -236,13 +245,17 @@ class LiveView:
     def _frame(self) -> None:
         if self._latest is None:
             return
-        t, q, q_des, vehicle = self._latest
+        t, q, q_des, vehicle_pose, thrust = self._latest
         self._drawn_latest = True
-        poses = self.scene.poses(q, q_des, **vehicle, **self._station)
+        if isinstance(self.scene, StationScene):
+            poses = self.scene.poses(q, q_des, vehicle_pose=vehicle_pose, thrust=thrust,
+                                     setpoint=self.setpoint)  # fmt: skip
+        else:
+            poses = self.scene.poses(q, q_des, vehicle_pose=vehicle_pose)
         if self.current is not None:
             poses.update(self.scene.current_arrow(self.current(t)))
         pieces = []
-        for trail, point in self.scene.trail_points(q, vehicle.get("vehicle_pose")).items():
+        for trail, point in self.scene.trail_points(q, vehicle_pose).items():
             piece = self._piece[trail]
             piece.append(point)
             if len(piece) > TRAIL_PIECE_FRAMES:

@@ -219,10 +219,10 @@ def playback_from_record(record: Any, where: str = "run") -> Playback:
         poses = record.vehicle_pose[:count]
         drift = float(np.max(np.linalg.norm(poses[:, :3] - poses[0, :3], axis=1)))
         caption += f" · vehicle drift up to {drift:.3f} m"
-    if record.thrust is not None:
-        thrust, setpoint = record.thrust[:count], record.dp_setpoint[:count]
-        error = float(np.max(np.linalg.norm(poses[:, :3] - setpoint[:, :3], axis=1)))
-        caption += f" · off its set-point up to {error:.3f} m"
+        if record.thrust is not None:
+            thrust, setpoint = record.thrust[:count], record.dp_setpoint[:count]
+            error = float(np.max(np.linalg.norm(poses[:, :3] - setpoint[:, :3], axis=1)))
+            caption += f" · off its set-point up to {error:.3f} m"
     return make_playback(
         record.t[:count], record.q[:count], record.q_des[:count], current,
         caption=caption, vehicle_pose=poses, thrust=thrust, dp_setpoint=setpoint,
@@ -261,16 +261,18 @@ def load_playback(run_dir: str | Path) -> tuple[Playback, ArmScene]:
     if playback.vehicle_pose is None:
         return playback, ArmScene(arm)
     base = record.scenario.get("base", {})
-    kind = ArmScene if playback.thrust is None else StationScene
+    place = {"pool": base.get("pool"), "vehicle_start": playback.vehicle_pose[0]}
     try:
-        scene = kind(_mounted(arm, base), pool=base.get("pool"),
-                     vehicle_start=playback.vehicle_pose[0])  # fmt: skip
+        system = _mounted(arm, base)
+        if playback.thrust is None:
+            return playback, ArmScene(system, **place)
+        scene = StationScene(system, **place)
     except UvmsError as exc:
         raise RunRecordError(f"{where / 'scenario.toml'}: base: {exc}") from None
-    if playback.thrust is not None and playback.thrust.shape[1] != len(scene.thrusters):
+    if playback.thrust.shape[1] != len(scene.thrusters):
         raise RunRecordError(f"{where / 'trajectory.npz'}: thrust has {playback.thrust.shape[1]} "
-                             f"columns; the vehicle {scene.arm.vehicle.name!r} "
-                             f"({scene.arm.vehicle.path}) has {len(scene.thrusters)} thrusters")
+                             f"columns; the vehicle {scene.vehicle.name!r} "
+                             f"({scene.vehicle.path}) has {len(scene.thrusters)} thrusters")
     return playback, scene
 
 
@@ -410,7 +412,7 @@ def record_playback(
                              "in dynamic positioning in a StationScene")
         if playback.thrust.shape[1] != len(scene.thrusters):
             raise InputError(f"playback thrust has {playback.thrust.shape[1]} thrusters per "
-                             f"sample; the vehicle {scene.arm.vehicle.name!r} has "
+                             f"sample; the vehicle {scene.vehicle.name!r} has "
                              f"{len(scene.thrusters)}")
     mc = import_meshcat()
     times = frame_times(playback, rate, max_frames)
@@ -420,9 +422,10 @@ def record_playback(
     poses = [None] * times.size if playback.vehicle_pose is None else list(
         _resample_poses(playback.t, playback.vehicle_pose, times)
     )
-    station = {} if playback.thrust is None else {
-        "thrust": _resample(playback.t, playback.thrust, times),
-        "setpoint": _resample_poses(playback.t, playback.dp_setpoint, times),
+    thrust, setpoint = playback.thrust, playback.dp_setpoint  # both or neither
+    station = {} if thrust is None or setpoint is None else {
+        "thrust": _resample(playback.t, thrust, times),
+        "setpoint": _resample_poses(playback.t, setpoint, times),
     }
     frames = [
         scene.poses(

@@ -145,6 +145,7 @@ class StationScene(ArmScene):
             (``current``, ``force_scale``, ``tip_frame``, ``pool``, ``vehicle_start``).
 
     Attributes:
+        vehicle: The vehicle (``arm.vehicle``).
         thrusters: The vehicle's thrusters, in its file's order (that of a record's
             ``thrust`` columns).
         hull_length: L, the hull's length along body x [m] (see :func:`hull_length`).
@@ -165,7 +166,7 @@ class StationScene(ArmScene):
             raise InputError(f"arm {arm.name!r}: a fixed base holds no station; a scene of "
                              "dynamic positioning needs an arm on a vehicle")
         super().__init__(arm, **options)
-        vehicle = arm.vehicle
+        self.vehicle = vehicle = arm.vehicle
         self.thrusters = vehicle.thrusters
         if not self.thrusters:
             raise InputError(f"vehicle {vehicle.name!r} ({vehicle.path}) has no thrusters; "
@@ -173,8 +174,8 @@ class StationScene(ArmScene):
         self.full_thrust = max(max(t.f_max, -t.f_min) for t in self.thrusters)
         if not self.full_thrust > 0.0:
             raise InputError(f"vehicle {vehicle.name!r}: every thrust limit is 0 N")
-        prefix = f"{vehicle.name}/"
-        self.ghost_shapes = [shape for shape in self.shapes[self.vehicle_joint]
+        prefix = f"{vehicle.name}/"  # the vehicle's geometry, on its free flyer
+        self.ghost_shapes = [shape for shapes in self.shapes.values() for shape in shapes
                              if shape.path.startswith(prefix)]  # fmt: skip
         positions = np.array([thruster.position for thruster in self.thrusters])
         self.hull_length = hull_length(self.ghost_shapes, positions)
