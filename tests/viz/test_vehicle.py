@@ -3,7 +3,8 @@
 Against Pinocchio (every drawn shape of the vehicle and the arm where the system model
 places it), against a floating run's record (playback keyframes, the vehicle's trail, the
 live view as the simulator's observer), a fixed base's commands against those of the code
-before the vehicle (``tests/viz/fixed_scene.py``), and a floating run's standalone page
+before the vehicle (``tests/viz/fixed_scene.py``), a passive floating scene's against those
+before the thrusters (``tests/viz/floating_scene.py``), and a floating run's standalone page
 in a real headless Chromium.
 """
 
@@ -19,8 +20,16 @@ import pinocchio as pin
 import pytest
 
 from tests.support import headless
+from tests.viz import floating_scene
 from tests.viz.fixed_scene import STORED, fingerprints
-from tests.viz.render import assert_arm_drawn, colour_mask, footprint, project
+from tests.viz.render import (
+    assert_arm_drawn,
+    colour_mask,
+    footprint,
+    hull_surface,
+    pose_matrix,
+    project,
+)
 from uvms_dyn import assets, load_arm
 from uvms_dyn.errors import InputError, RunRecordError
 from uvms_dyn.plant.system import mount_arm
@@ -72,14 +81,6 @@ def recording_visualizer():
 def decoded(recorder):
     unpack = import_meshcat().umsgpack.unpackb
     return [unpack(command) for command in recorder.commands]
-
-
-def pose_matrix(pose) -> np.ndarray:
-    x, y, z, w = np.asarray(pose[3:]) / np.linalg.norm(pose[3:])
-    matrix = np.eye(4)
-    matrix[:3, :3] = pin.Quaternion(w, x, y, z).matrix()
-    matrix[:3, 3] = pose[:3]
-    return matrix
 
 
 def line_points(command) -> np.ndarray:
@@ -200,6 +201,11 @@ def test_a_fixed_base_scene_sends_the_same_commands_as_before_the_vehicle():
     assert fingerprints() == json.loads(STORED.read_text())
 
 
+def test_a_passive_floating_scene_sends_the_same_commands_as_before_the_thrusters():
+    """Draw, playback and live view of the arm on uvic1 without DP: identical to 59a62ef."""
+    assert floating_scene.fingerprints() == json.loads(floating_scene.STORED.read_text())
+
+
 # --------------------------------------------------------------------------- playback
 
 
@@ -286,11 +292,12 @@ def test_a_fixed_run_plays_without_a_vehicle(floating_run):
 
 
 def test_live_view_draws_the_vehicle_the_simulator_reports(tmp_path):
-    """The observer of a floating run gets ``vehicle_pose``; the live view draws it."""
+    """The observer of a passive floating run gets ``vehicle_pose``; the live view draws it."""
     from uvms_dyn.experiment.loop import simulate
     from uvms_dyn.experiment.scenario import load_scenario, with_duration
 
     scenario = with_duration(load_scenario("paper_sine", ['base.vehicle="uvic1"',
+                                                          'base.kind="floating"',
                                                           "reference.period=2.0"]), 0.5)
     scene = ArmScene(scenario.system, pool=scenario.base.pool,
                      vehicle_start=scenario.base.initial.configuration)  # fmt: skip
@@ -319,19 +326,6 @@ def test_live_view_draws_the_vehicle_the_simulator_reports(tmp_path):
 
 
 # --------------------------------------------------------------------------- in a browser
-
-
-def hull_surface(pose) -> np.ndarray:
-    """World points [m], shape (k, 3), on uvic1's capsule hull (r 0.25 m, 1.8 m long)."""
-    angles = np.linspace(0.0, 2 * np.pi, 24, endpoint=False)
-    ring = np.column_stack([np.zeros(24), 0.25 * np.cos(angles), 0.25 * np.sin(angles)])
-    body = [ring + np.array([x, 0.0, 0.0]) for x in np.linspace(-0.65, 0.65, 14)]
-    for end in (-0.65, 0.65):
-        for polar in np.linspace(0.2, 1.4, 5):
-            body.append(np.column_stack([end + np.sign(end) * 0.25 * np.sin(polar) * np.ones(24),
-                                         np.cos(polar) * ring[:, 1], np.cos(polar) * ring[:, 2]]))
-    points = np.concatenate(body)
-    return (pose_matrix(pose) @ np.column_stack([points, np.ones(len(points))]).T).T[:, :3]
 
 
 def dot_pixels(image: np.ndarray, where: np.ndarray, radius: int = 4) -> int:
@@ -393,5 +387,8 @@ def test_uvms_view_draws_the_vehicle_live_and_in_the_run_s_page(tmp_path, capsys
         commands = [unpack(base64.b64decode(command)) for command in encoded]
         objects = {c["path"] for c in commands if c["type"] == "set_object"}
         assert {"/uvms/vehicle/uvic1/hull_0", "/uvms/vehicle_trail/00000"} <= objects
+        # DP, the default of a vehicle with thrusters: its thrust arrows and set-point's ghost
+        assert {"/uvms/vehicle/thrusters/surge_port/forward/shaft",
+                "/uvms/setpoint/uvic1/hull_0"} <= objects  # fmt: skip
         (animation,) = [c for c in commands if c["type"] == "set_animation"]
         assert "/uvms/vehicle" in {entry["path"] for entry in animation["animations"]}
