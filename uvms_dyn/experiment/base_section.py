@@ -228,14 +228,6 @@ class BaseSection(Section):
         return held.configuration
 
     @property
-    def thruster_limits(self) -> np.ndarray:
-        """Each thruster's (f_min, f_max) [N], shape (2, nt) (nt = 0 without a vehicle)."""
-        thrusters = () if self.model is None else self.model.thrusters
-        return np.array([[t.f_min for t in thrusters], [t.f_max for t in thrusters]]).reshape(
-            2, len(thrusters)
-        )
-
-    @property
     def holding(self) -> bool:
         """Whether the vehicle holds station with its thrusters (kind ``dp``)."""
         return self.kind == "dp"

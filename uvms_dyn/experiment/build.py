@@ -1,7 +1,8 @@
 """Building a run from a scenario: its plant, and a controller wired to it.
 
 :func:`build_plant` assembles the arm with the scenario's hydrodynamic coefficients and
-payload, the water with its current and the actuators with the scenario's overrides;
+payload, on the vehicle changed by ``[vehicle]`` and ``[thruster]``, the water with its current
+and the actuators with the scenario's overrides;
 :func:`make_controller_for` builds a controller, named as users write it (``NAME[@PRESET]``
 or ``package.module:NAME[@PRESET]``, :mod:`uvms_dyn.experiment.controller_spec`), with the
 scenario's preset and parameters, and hands the context arguments a controller asks for
@@ -23,22 +24,27 @@ from uvms_dyn.experiment.oracle import PaperUnitsPlant
 from uvms_dyn.experiment.scenario import Scenario
 from uvms_dyn.plant.actuator import ActuatorBank
 from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
+from uvms_dyn.plant.system import replace_vehicle
 from uvms_dyn.plant.thrusters import ThrusterBank
 
 
 def build_plant(scenario: Scenario) -> ActuatedPlant:
     """The scenario's plant: arm (hydrodynamic coefficients, payload), water, current, actuators.
 
-    On a floating base the arm is the one mounted on the vehicle (``scenario.system``), with
-    the vehicle's thrusters at work when it holds station (``[base] kind = "dp"``).
+    On a floating base the arm is the one mounted on the vehicle (``scenario.system``), the
+    vehicle changed by ``[vehicle]`` and ``[thruster]`` (``scenario.plant_vehicle``, its rigid
+    body put into the model by :func:`~uvms_dyn.plant.system.replace_vehicle`), with the
+    vehicle's thrusters at work when it holds station (``[base] kind = "dp"``).
 
     Raises:
-        ScenarioError: the actuator, hydrodynamic, payload or current parameters are
+        ScenarioError: the actuator, hydrodynamic, payload, vehicle or current parameters are
             rejected by the plant.
     """
     arm = scenario.system
     water = scenario.water
     try:
+        if scenario.base.floating:
+            arm = replace_vehicle(arm, scenario.plant_vehicle)  # type: ignore[arg-type]
         current = water.current.build()
         fluid = arm.water.replace(density=water.density, gravity=water.gravity, current=current)
         overrides = scenario.actuator.joint_overrides(arm.joint_names)

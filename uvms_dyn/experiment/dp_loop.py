@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from uvms_control import RateFilter, make_vehicle_controller
 
+from uvms_dyn.errors import InputError
 from uvms_dyn.experiment.dp_kernel import NOISE_WIDTH, DpLoop
 from uvms_dyn.experiment.scenario import Scenario
 from uvms_dyn.plant.allocation import Allocator
@@ -57,19 +58,37 @@ def dp_samples(period_steps: int, substeps: int, k0: int, k1: int) -> int:
     return (stop - 1) // period_steps - (first - 1) // period_steps if stop > first else 0
 
 
-def dp_loop(scenario: Scenario, compiled: CompiledPlant, joints_start: np.ndarray) -> DpLoop:
+def dp_loop(
+    scenario: Scenario,
+    compiled: CompiledPlant,
+    joints_start: np.ndarray,
+    model: CompiledPlant | None = None,
+) -> DpLoop:
     """The run's DP: active for ``[base] kind = "dp"``, else inactive (zero-size arrays).
+
+    What the DP knows of the plant is ``model``: its tables give the nominal restoring rows
+    and the arm-reaction feedforward, its vehicle's thrusters (their directions, positions and
+    limits) the allocation. The thrusters that push are the plant's (``compiled``'s tables).
 
     Args:
         scenario: The scenario.
-        compiled: The plant the run integrates (its tables are the DP's nominal model).
+        compiled: The plant the run integrates.
         joints_start: The joints' start angles [rad | m], shape (na,).
+        model: The plant the DP knows, of the same system (a campaign's nominal plant of a
+            perturbed one, ``oracle_model = "nominal"``); default ``compiled``.
 
     Raises:
         ModelError: a thruster layout the allocation refuses.
         ControllerError: a bad vehicle controller, preset or parameter.
+        InputError: a ``model`` of another system (other sizes of q, v, joints, thrusters).
     """
+    model = compiled if model is None else model
     plant = compiled.plant
+    if tuple(model.plant.sizes) != tuple(plant.sizes):
+        raise InputError(
+            f"model: a plant of sizes {tuple(model.plant.sizes)} (nq, nv, na, nt) for the DP "
+            f"of a plant of sizes {tuple(plant.sizes)}"
+        )
     nq, nv, na, nt = (int(n) for n in plant.sizes)
     simulation = scenario.simulation
     active = scenario.base.holding
@@ -79,7 +98,7 @@ def dp_loop(scenario: Scenario, compiled: CompiledPlant, joints_start: np.ndarra
         controller = make_vehicle_controller(dp.controller, period, dp.preset, **dp.params)
         law_params, law_state = (np.array(a) for a in controller.compiled)
         # writable copies: numba compiles read-only arrays as a type of their own
-        packed = Allocator(plant.plant.vehicle).problem
+        packed = Allocator(model.plant.plant.vehicle).problem
         problem = AllocationProblem(*(np.array(array) for array in packed))
         rate_filter = RateFilter(na, period, dp.filter_bandwidth)
         filter_params, filter_state = (np.array(a) for a in rate_filter.compiled)
@@ -123,8 +142,8 @@ def dp_loop(scenario: Scenario, compiled: CompiledPlant, joints_start: np.ndarra
         measured=np.zeros(na),
         rates=np.zeros(na),
         accel=np.zeros(na),
-        nominal=compiled.tables,
-        work=workspace(compiled.tables),
+        nominal=model.tables,
+        work=workspace(model.tables),
         q=np.zeros(nq),
         v=np.zeros(nv),
         still=np.zeros(3),

@@ -94,7 +94,14 @@ OBSERVED_CHUNK_SECONDS = 0.1
 class _Run:
     """One run being simulated: its constants, state, log and the controller (internal)."""
 
-    def __init__(self, scenario: Scenario, plant: ActuatedPlant, ctrl: Any, record_every: int):
+    def __init__(
+        self,
+        scenario: Scenario,
+        plant: ActuatedPlant,
+        ctrl: Any,
+        record_every: int,
+        model: ActuatedPlant | None = None,
+    ):
         arm = scenario.arm.model
         simulation = scenario.simulation
         self.scenario = scenario
@@ -173,7 +180,10 @@ class _Run:
             reference=np.empty((3, n)),
             error=np.empty((2, n)),
         )
-        self.dp = dp_loop(scenario, self.compiled, y[self.constants.q_start :][:nv])
+        known = None
+        if model is not None and scenario.base.holding:
+            known = CompiledPlant(model, simulation.integrator)
+        self.dp = dp_loop(scenario, self.compiled, y[self.constants.q_start :][:nv], known)
         self.dp_noise = VehicleSensorNoise.from_scenario(scenario)
         self.recorder = Recorder(
             self.samples, nv, n, record_every, plant.plant.floating, int(plant.sizes[3])
@@ -345,8 +355,10 @@ def simulate(
         plant: The plant to run on, for a plant the scenario cannot describe (default:
             :func:`~uvms_dyn.experiment.build.build_plant` of the scenario).
         oracle_plant: The plant a model-based controller (the ``computed_torque`` oracle)
-            is handed as its model, e.g. the nominal plant of a perturbed one (default:
-            the plant it runs on).
+            is handed as its model, and the DP of a vehicle in ``dp`` knows (its restoring
+            rows, arm-reaction feedforward and allocation: :func:`~uvms_dyn.experiment.
+            dp_loop.dp_loop`), e.g. the nominal plant of a perturbed one (default: the plant
+            it runs on).
         compiled: Run a compiled law inside the kernel when the controller has one;
             False calls every controller from Python once per sample (the reference path
             of the tests; the same record).
@@ -374,7 +386,7 @@ def simulate(
         scenario, controller, plant if oracle_plant is None else oracle_plant, preset
     )
     try:
-        run = _Run(scenario, plant, ctrl, record_every)
+        run = _Run(scenario, plant, ctrl, record_every, oracle_plant)
     except MemoryError:
         needed = size_text(estimate(scenario, record_every).memory)
         raise ScenarioError(

@@ -5,7 +5,8 @@ and the joints the controller drives), ``[base]`` (fixed to the world or a vehic
 ``[hold]`` (how the other joints are held), ``[reference]`` (a step, the sinusoid of eq. 32 or
 a recorded table, by ``kind``), ``[simulation]`` (duration, plant step, controller period,
 seed, divergence limits), ``[actuator]`` (with ``[actuator.<joint>]``), ``[water]`` with its
-``[water.current]``, ``[hydro]`` (with ``[hydro.<link>]``), ``[payload]``, ``[sensor]``,
+``[water.current]``, ``[hydro]`` (with ``[hydro.<link>]``), ``[payload]``, ``[vehicle]`` and
+``[thruster]`` (with ``[thruster.<name>]``: the vehicle changed from its file), ``[sensor]``,
 ``[metrics]`` (the metric windows) and ``[controllers]`` (names, presets, parameters). Angles
 are paper degrees in the paper's joint order; times are seconds. See
 ``scenarios/paper_step1.toml`` for a commented example of every key
@@ -53,8 +54,10 @@ from uvms_dyn.experiment.sections import (
 )
 from uvms_dyn.experiment.table_reference import TableReference
 from uvms_dyn.experiment.tomlio import Sources, Table, read_toml
+from uvms_dyn.experiment.vehicle_section import ThrusterSection, VehicleSection
 from uvms_dyn.metrics import RunDefinition
 from uvms_dyn.plant.arm import ArmModel
+from uvms_dyn.plant.vehicle import Vehicle
 
 KINDS = tuple(REFERENCES)
 """The scenario kinds: the reference each names."""
@@ -172,6 +175,8 @@ class Scenario(Section):
         water: Density, gravity and current.
         hydro: Hydrodynamic coefficients for every link and per link.
         payload: A payload held at the claw (none by default).
+        vehicle: The vehicle's rigid body and hydrodynamics changed from its file.
+        thruster: The thrusters changed from the file, for every thruster and per thruster.
         sensor: Noise and quantisation of the measurements.
         metrics: The metric windows.
         controllers: The scenario's controllers.
@@ -193,6 +198,12 @@ class Scenario(Section):
     water: WaterSection = section(WaterSection, doc="the fluid and its current")
     hydro: HydroSection = section(HydroSection, doc="hydrodynamic coefficients of the links")
     payload: PayloadSection = section(PayloadSection, doc="a payload held at the claw")
+    vehicle: VehicleSection = section(
+        VehicleSection, doc="the vehicle's rigid body and hydrodynamics changed from its file"
+    )
+    thruster: ThrusterSection = section(
+        ThrusterSection, doc="the vehicle's thrusters changed from its file"
+    )
     sensor: SensorSection = section(SensorSection, doc="measurement noise (off by default)")
     metrics: MetricsSection = section(MetricsSection, doc="the metric windows")
     controllers: ControllersSection = section(ControllersSection, doc="the controllers")
@@ -207,8 +218,18 @@ class Scenario(Section):
 
     @property
     def system(self) -> ArmModel:
-        """The model the plant runs: the arm mounted on the vehicle, or the fixed-base arm."""
+        """The arm mounted on the file's vehicle, or the fixed-base arm (the kinematics).
+
+        The plant's system has :attr:`plant_vehicle` under it
+        (:func:`~uvms_dyn.experiment.build.build_plant`).
+        """
         return self.base.system if self.base.system is not None else self.arm.model
+
+    @property
+    def plant_vehicle(self) -> Vehicle | None:
+        """``base.vehicle``'s vehicle with ``[vehicle]`` and ``[thruster]`` applied, or None."""
+        model = self.base.model
+        return None if model is None else self.thruster.applied(self.vehicle.applied(model))
 
     def check(self, table: Table, context: Context) -> None:
         """A reference table spans the run within the joint limits; the DP's periods fit."""
@@ -239,7 +260,9 @@ class Scenario(Section):
             offset=None if sine is None else sine.offset,
             sensor=sensor.noise > 0.0 or sensor.rate_noise > 0.0 or sensor.quantisation > 0.0,
             setpoint=self.base.setpoint if self.base.floating else None,
-            thruster_limits=self.base.thruster_limits if self.base.holding else None,
+            thruster_limits=self.plant_vehicle.thrust_limits  # type: ignore[union-attr]
+            if self.base.holding
+            else None,
         )
 
     def controller_names(self, requested: Sequence[str] = ()) -> tuple[str, ...]:

@@ -7,6 +7,8 @@ of documentation:
 * :func:`text` — a string, optionally one of a fixed set of names;
 * :func:`number`, :func:`optional_number`, :func:`integer` — one number with a lower bound;
 * :func:`numbers` — one number per controlled joint (a read-only float array);
+* :func:`optional_numbers` — a list of numbers that may be absent (a read-only float array, or
+  None);
 * :func:`interval` — a time window ``[start, end]`` (a tuple);
 * :func:`names` — a list of names (a tuple);
 * :func:`section` — a nested table, another section (or one of several, chosen by a sibling key);
@@ -49,8 +51,9 @@ class Key:
     """How one key is read, checked, written and documented (a section field's metadata).
 
     Attributes:
-        kind: ``text``, ``number``, ``optional_number``, ``integer``, ``numbers``, ``interval``,
-            ``names``, ``section``, ``custom`` or ``derived``.
+        kind: ``text``, ``number``, ``optional_number``, ``integer``, ``numbers``,
+            ``optional_numbers``, ``interval``, ``names``, ``section``, ``custom`` or
+            ``derived``.
         default: A value, :data:`~uvms_dyn.experiment.tomlio.REQUIRED`, or a callable
             ``default(context, values)``.
         doc: One line on what the key means.
@@ -141,6 +144,11 @@ def numbers(
     return _declare(Key("numbers", default, doc, unit, size=size))
 
 
+def optional_numbers(*, doc: str, unit: str = "", size: int | None = None) -> Any:
+    """Declare a list-of-numbers key that may be absent (None), held as a read-only float array."""
+    return _declare(Key("optional_numbers", None, doc, unit, size=size))
+
+
 def interval(default: Any = REQUIRED, *, doc: str, unit: str = "") -> Any:
     """Declare a ``[start, end]`` key, held as a tuple of two floats."""
     return _declare(Key("interval", default, doc, unit, size=2))
@@ -201,7 +209,7 @@ class Section:
     def __post_init__(self) -> None:
         for name, key in keys(type(self)):
             value = getattr(self, name)
-            if key.kind == "numbers":
+            if key.kind == "numbers" or (key.kind == "optional_numbers" and value is not None):
                 array = np.array(value, dtype=float)
                 array.setflags(write=False)
                 object.__setattr__(self, name, array)
@@ -237,7 +245,8 @@ class Section:
         out: dict[str, Any] = {}
         for name, key in keys(type(self)):
             value = getattr(self, name)
-            if key.kind == "derived" or (key.kind == "optional_number" and value is None):
+            optional = key.kind in ("optional_number", "optional_numbers")
+            if key.kind == "derived" or (optional and value is None):
                 continue
             if key.kind == "custom":
                 written = key.write(value)  # type: ignore[misc]
@@ -247,7 +256,7 @@ class Section:
                     out[name] = written
             elif key.kind == "section":
                 out[name] = value.to_table()
-            elif key.kind in ("numbers", "interval"):
+            elif key.kind in ("numbers", "optional_numbers", "interval"):
                 out[name] = [float(x) for x in value]
             elif key.kind == "names":
                 out[name] = list(value)
@@ -278,6 +287,8 @@ def _read(table: Table, name: str, key: Key, context: Context, values: dict[str,
     if key.kind in ("numbers", "interval"):
         size = key.size(context) if callable(key.size) else key.size
         return table.numbers(name, size, default)
+    if key.kind == "optional_numbers":
+        return table.optional_numbers(name, key.size)  # type: ignore[arg-type]
     if key.kind == "names":
         return table.names(name, default, key.what, key.nonempty)
     if key.kind == "section":

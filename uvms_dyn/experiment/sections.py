@@ -260,7 +260,7 @@ class SimulationSection(Section):
 # --------------------------------------------------------------------------- per-name tables
 
 
-def _per_name(cls: type[Section], valid: Callable[[Context], Sequence[str]]) -> Callable[..., Any]:
+def per_name(cls: type[Section], valid: Callable[[Context], Sequence[str]]) -> Callable[..., Any]:
     """A reader of the sub-tables of a section named by ``valid(context)`` (joints, links).
 
     Each sub-table present is read as a ``cls`` section; the other names are made known so
@@ -280,12 +280,13 @@ def _per_name(cls: type[Section], valid: Callable[[Context], Sequence[str]]) -> 
     return read
 
 
-def _write_per_name(tables: Mapping[str, Section]) -> dict[str, Any]:
+def write_per_name(tables: Mapping[str, Section]) -> dict[str, Any]:
+    """The per-name tables of :func:`per_name` written back, the empty ones left out."""
     written = {name: section.to_table() for name, section in tables.items()}
     return {name: table for name, table in written.items() if table}
 
 
-def _set_values(section: Section) -> dict[str, float]:
+def set_values(section: Section) -> dict[str, float]:
     """The optional numbers a section sets (name → value)."""
     return {
         name: getattr(section, name)
@@ -367,14 +368,14 @@ class ActuatorSection(JointActuatorSection):
         choices=ACTUATOR_MODELS,
     )
     joints: Mapping[str, JointActuatorSection] = custom(
-        _per_name(JointActuatorSection, _joint_names), _write_per_name, inline=True,
+        per_name(JointActuatorSection, _joint_names), write_per_name, inline=True,
         doc="[actuator.<joint>]: the keys above for one joint; win over the ones of every joint",
     )
 
     def overrides_for(self, joint: str) -> dict[str, float]:
         """Actuator parameter → value of joint ``joint``: its own table over every joint's."""
         own = self.joints.get(joint)
-        return {**_set_values(self), **(_set_values(own) if own is not None else {})}
+        return {**set_values(self), **(set_values(own) if own is not None else {})}
 
     def joint_overrides(self, joints: Sequence[str]) -> dict[str, dict[str, float]]:
         """:meth:`overrides_for` of each joint (the overrides of ``ActuatorBank``)."""
@@ -447,14 +448,14 @@ class HydroSection(LinkHydroSection):
     """
 
     links: Mapping[str, LinkHydroSection] = custom(
-        _per_name(LinkHydroSection, _link_names), _write_per_name, inline=True,
+        per_name(LinkHydroSection, _link_names), write_per_name, inline=True,
         doc="[hydro.<link>]: the keys above for one link; win over the ones of every link",
     )
 
     def overrides_for(self, link: str) -> dict[str, float]:
         """Coefficient → value of link ``link``: its own table over every link's."""
         own = self.links.get(link)
-        return {**_set_values(self), **(_set_values(own) if own is not None else {})}
+        return {**set_values(self), **(set_values(own) if own is not None else {})}
 
     def applied(self, arm: ArmModel) -> tuple[LinkHydro, ...]:
         """The arm's hydrodynamic links with these coefficients (``Plant(links=...)``)."""

@@ -147,6 +147,13 @@ class Table:
             raise self.error(self.key(name), value, f"expected {size} numbers, got {len(value)}")
         return [float(x) for x in value]
 
+    def optional_numbers(self, name: str, size: int | None) -> list[float] | None:
+        """A list of numbers as :meth:`numbers`, or None when absent."""
+        if self.data.get(name) is None:
+            self.known.append(name)
+            return None
+        return self.numbers(name, size)
+
     def names(self, name: str, default: Any, what: str, nonempty: bool) -> list[str]:
         """A list of strings (non-empty when ``nonempty``)."""
         value = self.raw(name, None if default is REQUIRED else list(default))

@@ -19,6 +19,11 @@ floating-base one of the same arm on a :class:`~uvms_dyn.plant.vehicle.Vehicle`:
 
 :func:`lone_vehicle` is the same free-flyer model with no arm: the vehicle alone as a system of
 no joints (q = [p_W, quaternion], v = ν), the rigid body and fluid of Kirchhoff's problem.
+
+:func:`replace_vehicle` puts a changed version of the vehicle (a heavier one, its CG moved:
+:func:`uvms_dyn.plant.vehicle.override_vehicle`) under a built system: the one way a rigid body
+other than the file's enters the model, so that mass, CG and inertia of the vehicle's body part
+change together and the arm's base riding on it stays as it is.
 """
 
 from __future__ import annotations
@@ -136,7 +141,7 @@ def _check_rigid_body(body: pin.Inertia, vehicle: Vehicle) -> None:
             raise ModelError(
                 f"{vehicle.path}: the vehicle's {name} {np.round(given, 9).tolist()} {unit} is "
                 f"not its file's ({np.round(built, 9).tolist()} {unit}): the rigid body is read "
-                "from the vehicle file; write a vehicle file to change it"
+                "from the vehicle file; change it with replace_vehicle on the built system"
             )
 
 
@@ -188,6 +193,66 @@ def mount_arm(arm: ArmModel, vehicle: Vehicle, mount: np.ndarray | None = None) 
         links=links,
         vehicle=vehicle,
     )
+
+
+def body_inertia(vehicle: Vehicle) -> pin.Inertia:
+    """The vehicle's rigid body as a Pinocchio inertia about the body origin (mass, CG, inertia)."""
+    return pin.Inertia(
+        float(vehicle.mass),
+        np.asarray(vehicle.center_of_gravity, dtype=float),
+        np.asarray(vehicle.inertia, dtype=float),
+    )
+
+
+def replace_vehicle(system: ArmModel, vehicle: Vehicle) -> ArmModel:
+    """The system on ``vehicle``, a changed version of its own vehicle.
+
+    The free flyer's body (joint 1 of the model) is the vehicle's body and everything that
+    rides on it without a joint of its own (the arm's ``base_link`` and its mass). Only the
+    vehicle's share is replaced, in the dynamic parameters π = [m, m c, I_origin (6)] that add
+    over the rigid parts of one body: π₁' = π₁ − π(``system.vehicle``) + π(``vehicle``); the
+    vehicle's mass, CG and inertia so change together, in the mass matrix and the gravity
+    alike. The hydrodynamics, the buoyancy and the thrusters are ``vehicle``'s data, read by
+    the plant.
+
+    Args:
+        system: A system (``system.vehicle`` set: an arm on a vehicle, or a lone vehicle); not
+            modified.
+        vehicle: The same vehicle file's vehicle, changed
+            (:func:`~uvms_dyn.plant.vehicle.override_vehicle`).
+
+    Returns:
+        A new system with ``vehicle`` (a copied Pinocchio model when the rigid body changed;
+        ``system`` itself when ``vehicle`` is its vehicle).
+
+    Raises:
+        ModelError: a fixed-base system, or a vehicle of another file or name.
+    """
+    current = system.vehicle
+    if current is None:
+        raise ModelError(f"{system.path}: a fixed-base system has no vehicle to replace")
+    if vehicle is current:
+        return system
+    if (vehicle.path, vehicle.name) != (current.path, current.name):
+        raise ModelError(
+            f"{system.path}: vehicle {vehicle.name!r} ({vehicle.path}) is not a version of the "
+            f"system's vehicle {current.name!r} ({current.path})"
+        )
+    same_body = (
+        vehicle.mass == current.mass
+        and np.array_equal(vehicle.center_of_gravity, current.center_of_gravity)
+        and np.array_equal(vehicle.inertia, current.inertia)
+    )
+    if same_body:
+        return dataclasses.replace(system, vehicle=vehicle)
+    model = pin.Model(system.model)
+    parameters = (
+        model.inertias[1].toDynamicParameters()
+        - body_inertia(current).toDynamicParameters()
+        + body_inertia(vehicle).toDynamicParameters()
+    )
+    model.inertias[1] = pin.Inertia.FromDynamicParameters(parameters)
+    return dataclasses.replace(system, model=model, vehicle=vehicle)
 
 
 def lone_vehicle(vehicle: Vehicle, water: Water | None = None) -> ArmModel:

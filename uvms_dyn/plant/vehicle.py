@@ -15,12 +15,18 @@ Both dataclasses check themselves on construction (an :class:`~uvms_dyn.errors.I
 naming the field and the value) and hold read-only copies of their arrays; the checks of
 one field are the functions below (:func:`check_inertia`, :func:`check_added_mass`, ...),
 which the file reader also applies element by element to name the file and line.
+
+:func:`override_vehicle` and :func:`override_thruster` give a vehicle or a thruster changed from
+its file (a perturbed plant of a campaign): new objects, checked as the file's were. A changed
+rigid body reaches a system's Pinocchio model through :func:`uvms_dyn.plant.system.
+replace_vehicle`; the hydrodynamics and the thrusters are data the plant reads.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -48,6 +54,16 @@ MODEL_PARAMETERS = {
     "yoerger": ("alpha", "beta", "thrust_coefficient"),
 }
 """The :class:`Thruster` fields each model needs (each > 0); the others keep their 0."""
+
+VEHICLE_CHANGES = (
+    "mass_scale", "added_mass_scale", "damping_linear_scale", "damping_quadratic_scale",
+    "center_of_gravity", "center_of_buoyancy",
+)  # fmt: skip
+"""What :func:`override_vehicle` changes: four factors (numbers) and two points (3 numbers)."""
+THRUSTER_CHANGES = (
+    "f_min", "f_max", "deadband", "time_constant", "alpha", "beta", "thrust_coefficient"
+)  # fmt: skip
+"""What :func:`override_thruster` replaces: the limits, the dead band and the model's parameters."""
 
 VEHICLE_DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 """The vehicle's degrees of freedom in the order of ν and of a body wrench [X Y Z K M N]."""
@@ -375,6 +391,89 @@ class Vehicle:
         if not self.thrusters:
             return np.zeros((6, 0))
         return np.column_stack([thruster.column for thruster in self.thrusters])
+
+    @property
+    def thrust_limits(self) -> np.ndarray:
+        """Each thruster's (f_min, f_max) [N], shape (2, number of thrusters)."""
+        low = [thruster.f_min for thruster in self.thrusters]
+        high = [thruster.f_max for thruster in self.thrusters]
+        return np.array([low, high], dtype=float).reshape(2, len(self.thrusters))
+
+
+def override_vehicle(vehicle: Vehicle, changes: Mapping[str, object]) -> Vehicle:
+    """The vehicle with some of :data:`VEHICLE_CHANGES` applied (a new object, checked).
+
+    * ``mass_scale`` s > 0: the rigid mass m and the inertia about the CG times s (a body of
+      the same shape and CG, s times as dense); the displaced volume stays, so s ≠ 1 makes the
+      vehicle heavier or lighter in the water;
+    * ``center_of_gravity``: the CG moved to this point of the body frame [m], shape (3,), the
+      mass and the inertia about the CG kept;
+    * ``added_mass_scale``, ``damping_linear_scale``, ``damping_quadratic_scale`` (each >= 0):
+      factors on M_A, D_l and D_q;
+    * ``center_of_buoyancy``: r_B replaced, body frame [m], shape (3,).
+
+    Args:
+        vehicle: The vehicle (as its file gives it).
+        changes: Name → value (a number for a factor, 3 numbers for a point).
+
+    Raises:
+        InputError: an unknown name (the valid ones listed), a factor that is not a finite
+            number (> 0 for the mass, >= 0 for the others), a point that is not 3 finite
+            numbers (the name and the value given).
+    """
+    unknown = sorted(set(changes) - set(VEHICLE_CHANGES))
+    if unknown:
+        raise InputError(
+            f"vehicle {vehicle.name!r}: unknown change(s) {unknown}; valid: {list(VEHICLE_CHANGES)}"
+        )
+    where = f"vehicle {vehicle.name!r}"
+    factors = {
+        name: _number(f"{where}: {name}", changes.get(name, 1.0), 0.0, name == "mass_scale")
+        for name in ("mass_scale", "added_mass_scale", "damping_linear_scale",
+                     "damping_quadratic_scale")
+    }  # fmt: skip
+    replaced: dict[str, object] = {
+        "mass": factors["mass_scale"] * vehicle.mass,
+        "inertia": factors["mass_scale"] * np.asarray(vehicle.inertia),
+        "added_mass": factors["added_mass_scale"] * np.asarray(vehicle.added_mass),
+        "damping_linear": factors["damping_linear_scale"] * np.asarray(vehicle.damping_linear),
+        "damping_quadratic": factors["damping_quadratic_scale"]
+        * np.asarray(vehicle.damping_quadratic),
+    }
+    for name in ("center_of_gravity", "center_of_buoyancy"):
+        if name in changes:
+            replaced[name] = frozen_array(f"{where}: {name}", changes[name], (3,))
+    return dataclasses.replace(vehicle, **replaced)  # type: ignore[arg-type]
+
+
+def override_thruster(thruster: Thruster, changes: Mapping[str, float]) -> Thruster:
+    """The thruster with some of :data:`THRUSTER_CHANGES` replaced (a new object, checked).
+
+    Args:
+        thruster: The thruster (as its file gives it).
+        changes: Name → value: ``f_min``, ``f_max`` [N], ``deadband`` [N], and the
+            parameters of the thruster's own model (``time_constant`` [s] of a first-order
+            thruster; Yoerger's ``alpha`` [1/rad], ``beta`` [rad/(s² N m)],
+            ``thrust_coefficient`` [N s²/rad²]).
+
+    Raises:
+        InputError: an unknown name, a parameter of another model than the thruster's, or a
+            value the :class:`Thruster` refuses (f_min > 0, a time constant <= 0, ...), each
+            naming the thruster, the name and the value.
+    """
+    where = f"thruster {thruster.name!r}"
+    unknown = sorted(set(changes) - set(THRUSTER_CHANGES))
+    if unknown:
+        raise InputError(f"{where}: unknown change(s) {unknown}; valid: {list(THRUSTER_CHANGES)}")
+    own = MODEL_PARAMETERS[thruster.model]
+    foreign = [name for ps in MODEL_PARAMETERS.values() for name in ps if name in changes]
+    for name in foreign:
+        if name not in own:
+            raise InputError(
+                f"{where}: {name}={changes[name]!r} belongs to another model than its model "
+                f"{thruster.model!r} (whose parameters are {list(own)})"
+            )
+    return dataclasses.replace(thruster, **changes)  # type: ignore[arg-type]
 
 
 def with_vehicle(
