@@ -158,7 +158,7 @@ def test_rank_correlations_by_hand():
     ]  # fmt: skip
     metrics = [("mate_neck", "mate", "neck"), ("sd_neck", "sd", "neck"),
                ("rmse_neck", "rmse", "neck")]  # fmt: skip
-    out = rank_correlations(rows, [("s", "A")], points, metrics)
+    out = rank_correlations(rows, [("s", "A", None)], points, metrics)
     assert [(c["column"], c["n"]) for c in out] == [("mate_neck", 5), ("rmse_neck", 5)]
     assert out[0]["rho"] == pytest.approx(0.8, abs=1e-12)
     assert out[1]["rho"] == pytest.approx(-1.0, abs=1e-12)

@@ -71,7 +71,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from uvms_dyn.errors import RunRecordError, ScenarioError
+from uvms_dyn.errors import InputError, RunRecordError, ScenarioError
 from uvms_dyn.experiment.build import build_plant
 from uvms_dyn.experiment.scenario import Scenario
 from uvms_dyn.plant.dynamics import Plant
@@ -116,6 +116,9 @@ TERMS: tuple[Term, ...] = (
 )
 TERM_NAMES: tuple[str, ...] = tuple(term.name for term in TERMS)
 GROUPS: tuple[str, ...] = tuple(dict.fromkeys(term.group for term in TERMS))
+DYNAMICS_GROUPS: tuple[str, ...] = tuple(group for group in GROUPS if group != "actuator")
+"""The groups of the plant's dynamics rows: each sample's terms need that sample's state only
+(the actuator's dead time reads the commands before it)."""
 
 REQUIRED_FIELDS = (
     "t", "joint_names", "controlled_joints", "q", "q_dot", "q_ddot", "eta_ddot", "U", "tau",
@@ -253,22 +256,14 @@ def decompose(record: Any, plant: Any | None = None) -> Decomposition:
     scenario = record_scenario(record)
     if plant is None:
         plant = build_plant(scenario)
+    columns, held = _joint_columns(record, arrays, plant)
     arm = plant.plant.arm
-    if tuple(arm.joint_names) != arrays["joint_names"]:
-        raise RunRecordError(
-            f"{_where(record)}: record joints {list(arrays['joint_names'])} are not the plant's "
-            f"{list(arm.joint_names)}"
-        )
-    columns = np.array([arm.joint_names.index(name) for name in arrays["controlled_joints"]])
-    held = np.array([j for j in range(arm.nv) if j not in set(columns.tolist())], dtype=int)
     signs = arm.angle_map(columns).sign
     gains = plant.actuators.gains[columns]
     substeps = scenario.simulation.substeps
 
     rows = _dynamics_rows(plant.plant, arrays, columns, held, _vehicle_arrays(record, scenario))
-    to_volts = signs / gains  # joint-space row [N m] → paper direction [V]
-    terms = {name: to_volts * values for name, values in rows.items()}
-    terms["inertia_rigid"] = terms["inertia_rigid"] - arrays["eta_ddot"]
+    terms = _in_volts(rows, signs / gains, arrays["eta_ddot"])
     terms.update(_actuator_terms(plant.actuators, arrays, columns, signs, gains, substeps))
     return Decomposition(
         t=arrays["t"],
@@ -278,6 +273,122 @@ def decompose(record: Any, plant: Any | None = None) -> Decomposition:
         terms={name: terms[name] for name in TERM_NAMES},
         actuator_models=tuple(plant.actuators.models[j] for j in columns),
     )
+
+
+class GroupShare(NamedTuple):
+    """One group of the split of H over a window: its RMS beside H's, per controlled joint.
+
+    Attributes:
+        joints: The controlled joints, length n.
+        group: The group (one of :data:`DYNAMICS_GROUPS`).
+        rms: RMS of the group's sum over the samples [V], shape (n,).
+        H_rms: RMS of H_true over the same samples [V], shape (n,).
+        samples: How many samples the RMS are taken over.
+    """
+
+    joints: tuple[str, ...]
+    group: str
+    rms: np.ndarray
+    H_rms: np.ndarray
+    samples: int
+
+    @property
+    def share(self) -> np.ndarray:
+        """The ratio rms / H_rms per joint, shape (n,) (NaN where H_rms is 0)."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(self.H_rms > 0.0, self.rms / self.H_rms, np.nan)
+
+
+def group_share(
+    record: Any,
+    group: str,
+    start: float,
+    end: float,
+    every: int = 1,
+    plant: Any | None = None,
+) -> GroupShare:
+    """The RMS of one group of the split of H over [start, end] and the RMS of H_true.
+
+    The group's terms are those :func:`decompose` gives, computed at every ``every``-th
+    recorded sample of the window only (each sample's dynamics terms depend on its own state
+    alone), and H_true is taken at the same samples.
+
+    Args:
+        record: The run (:class:`~uvms_dyn.experiment.record.RunRecord`).
+        group: One of :data:`DYNAMICS_GROUPS` (``vehicle``: what the base's motion puts into
+            the joints' rows).
+        start: Start of the window [s].
+        end: Its end [s] (inclusive).
+        every: Take every ``every``-th sample of the window (>= 1).
+        plant: As :func:`decompose`'s.
+
+    Raises:
+        RunRecordError: as :func:`decompose`, or no sample in the window.
+        InputError: a group that is not one of :data:`DYNAMICS_GROUPS`, or ``every`` < 1.
+    """
+    if group not in DYNAMICS_GROUPS:
+        raise InputError(f"group: {group!r}; the dynamics groups are {list(DYNAMICS_GROUPS)}")
+    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+        raise InputError(f"every: expected an integer >= 1, got {every!r}")
+    arrays = record_arrays(record)
+    scenario = record_scenario(record)
+    if plant is None:
+        plant = build_plant(scenario)
+    columns, held = _joint_columns(record, arrays, plant)
+    t = arrays["t"]
+    chosen = np.flatnonzero((t >= start) & (t <= end))[::every]
+    if chosen.size == 0:
+        raise RunRecordError(f"{_where(record)}: no sample in the window [{start:g}, {end:g}] s")
+    subset = {
+        **arrays,
+        **{name: arrays[name][chosen] for name in ("t", "q", "q_dot", "q_ddot", "eta_ddot")},
+    }
+    vehicle = _vehicle_arrays(record, scenario)
+    if vehicle is not None:
+        vehicle = vehicle._replace(
+            pose=vehicle.pose[chosen],
+            twist=vehicle.twist[chosen],
+            acceleration=vehicle.acceleration[chosen],
+        )
+    rows = _dynamics_rows(plant.plant, subset, columns, held, vehicle)
+    gains = plant.actuators.gains[columns]
+    terms = _in_volts(rows, plant.plant.arm.angle_map(columns).sign / gains, subset["eta_ddot"])
+    total = np.sum([terms[term.name] for term in TERMS if term.group == group], axis=0)
+    return GroupShare(
+        joints=arrays["controlled_joints"],
+        group=group,
+        rms=np.sqrt(np.mean(total**2, axis=0)),
+        H_rms=np.sqrt(np.mean(arrays["H_true"][chosen] ** 2, axis=0)),
+        samples=int(chosen.size),
+    )
+
+
+def _joint_columns(
+    record: Any, arrays: Mapping[str, Any], plant: Any
+) -> tuple[np.ndarray, np.ndarray]:
+    """(controlled columns, held columns) of the plant's joints, checked against the record."""
+    arm = plant.plant.arm
+    if tuple(arm.joint_names) != arrays["joint_names"]:
+        raise RunRecordError(
+            f"{_where(record)}: record joints {list(arrays['joint_names'])} are not the plant's "
+            f"{list(arm.joint_names)}"
+        )
+    columns = np.array([arm.joint_names.index(name) for name in arrays["controlled_joints"]])
+    held = np.array([j for j in range(arm.nv) if j not in set(columns.tolist())], dtype=int)
+    return columns, held
+
+
+def _in_volts(
+    rows: Mapping[str, np.ndarray], to_volts: np.ndarray, eta_ddot: np.ndarray
+) -> dict[str, np.ndarray]:
+    """The dynamics rows [N m] as terms of H [V] (paper direction), each shape (N, n).
+
+    ``to_volts`` is λ⁻¹S per joint, shape (n,); the rigid inertia's term is taken against the
+    unit gain (η̈ subtracted).
+    """
+    terms = {name: to_volts * values for name, values in rows.items()}
+    terms["inertia_rigid"] = terms["inertia_rigid"] - eta_ddot
+    return terms
 
 
 class VehicleArrays(NamedTuple):

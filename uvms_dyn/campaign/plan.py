@@ -1,23 +1,30 @@
 """A campaign's runs: tasks keyed by content, the arms they form, the pairs compared, the columns.
 
-A task is one (scenario, sample, controller[, sweep point]) run. Its key is
-``<campaign hash>-<scenario>-s<sample>-<controller>[-p<point>]``, where the campaign
-hash covers every value that decides a run's result (see
+A task is one (scenario[, variant], sample, controller[, sweep point]) run. Its key is
+``<campaign hash>-<scenario>[-<variant>]-s<sample>-<controller>[-p<point>]``, where the
+campaign hash covers every value that decides a run's result (see
 :meth:`~uvms_dyn.campaign.schema.Campaign.to_mapping`), so a stored row is reused only
 for the very same run. A controller the sweep does not change (a sweep over another
 controller's options) runs once per sample, without a sweep point.
 
 An *arm* is what a comparison compares: one controller at one sweep point (or at none)
-in one scenario; its rows are paired with another arm's by sample. Compared are every
-pair of controllers (at each sweep point, the first listed being "A"), and for each swept
-controller every one-at-a-time point against the nominal point (A the changed value) and
-every pair of grid points. Latin-hypercube points differ in every swept key at once, so
-they are summarised by rank correlations against the swept values instead
+in one scenario and variant; its rows are paired with another arm's by sample. Compared
+are, in every variant, every pair of controllers (at each sweep point, the first listed
+being "A"), and for each swept controller every one-at-a-time point against the nominal
+point (A the changed value) and every pair of grid points; and, with variants, every
+controller (at each point) in each later variant against itself in each earlier one (A
+the later). Latin-hypercube points differ in every swept key at once, so they are
+summarised by rank correlations against the swept values instead
 (:func:`uvms_dyn.campaign.statistics.rank_correlations`).
+
+An *interaction* (:func:`interactions`) is a pair of controllers in a later variant beside
+the same pair in an earlier one: per sample, (a − b) in the later minus (a − b) in the
+earlier, what the variant changes in the comparison.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import itertools
 import json
@@ -27,33 +34,41 @@ from typing import Any, NamedTuple
 
 from uvms_dyn.campaign import adapter, draws
 from uvms_dyn.campaign.engine import WALL_TIME, Task
-from uvms_dyn.campaign.evaluation import METRIC_UNITS, RunTask
+from uvms_dyn.campaign.evaluation import UNITS, VEHICLE, VEHICLE_UNITS, RunTask
 from uvms_dyn.campaign.schema import Campaign, ControllerSpec
 
-IDENTITY = ("scenario", "sweep_point", "sample", "controller")
-"""The columns that name a run."""
+IDENTITY = ("scenario", "variant", "sweep_point", "sample", "controller")
+"""The columns that name a run (``variant`` only in a campaign with variants)."""
 SEED = "simulation.seed"
 """The column (and scenario key) of a sample's scenario seed."""
 
 
 @dataclass(frozen=True)
 class Arm:
-    """One controller at one sweep point (None: unswept) in one scenario.
+    """One controller at one sweep point (None: unswept) in one scenario and variant.
 
     Attributes:
         scenario: Scenario name.
         controller: Controller label (``NAME`` or ``NAME@PRESET``).
         point: Sweep point index, or None.
+        variant: Variant name, or None (a campaign without variants).
     """
 
     scenario: str
     controller: str
     point: int | None
+    variant: str | None = None
 
     @property
     def label(self) -> str:
-        """``controller`` or ``controller #point``."""
-        return self.controller if self.point is None else f"{self.controller} #{self.point}"
+        """``controller``, ``controller #point``, each followed by `` [variant]`` if any."""
+        text = self.controller if self.point is None else f"{self.controller} #{self.point}"
+        return text if self.variant is None else f"{text} [{self.variant}]"
+
+    @property
+    def plain(self) -> str:
+        """The label without the variant."""
+        return dataclasses.replace(self, variant=None).label
 
     def holds(self, row: Mapping[str, Any]) -> bool:
         """Whether a table row is a run of this arm."""
@@ -61,6 +76,7 @@ class Arm:
             row.get("scenario") == self.scenario
             and row.get("controller") == self.controller
             and row.get("sweep_point") == self.point
+            and row.get("variant") == self.variant
         )
 
 
@@ -68,14 +84,28 @@ class Pair(NamedTuple):
     """Two arms compared paired by sample: differences are A − B.
 
     Attributes:
-        a: Arm A (the first listed controller, or the lower sweep point).
+        a: Arm A (the first listed controller, the lower sweep point, the later variant).
         b: Arm B.
-        kind: ``"controllers"`` or ``"sweep"``.
+        kind: ``"controllers"``, ``"sweep"`` or ``"variants"``.
     """
 
     a: Arm
     b: Arm
     kind: str
+
+
+class Interaction(NamedTuple):
+    """A pair of controllers in a later variant beside the same pair in an earlier one.
+
+    Per sample the difference is (a − b) of ``pair`` minus (a − b) of ``reference``.
+
+    Attributes:
+        pair: The controllers in the later variant.
+        reference: The same controllers in the earlier variant.
+    """
+
+    pair: Pair
+    reference: Pair
 
 
 def campaign_hash(campaign: Campaign) -> str:
@@ -113,48 +143,79 @@ def points_of(campaign: Campaign, controller: ControllerSpec) -> list[int | None
 
 
 def arms(campaign: Campaign) -> list[Arm]:
-    """Every arm: scenario, then controller, then sweep point."""
+    """Every arm: scenario, then variant, then controller, then sweep point."""
     return [
-        Arm(scenario, controller.label, point)
+        Arm(scenario, controller.label, point, variant)
         for scenario in campaign.scenario_names
+        for variant in campaign.variant_names
         for controller in campaign.controllers
         for point in points_of(campaign, controller)
     ]
+
+
+def _controller_pairs(campaign: Campaign, scenario: str, variant: str | None) -> list[Pair]:
+    """Every pair of controllers at every sweep point, in one scenario and variant."""
+    sweep = campaign.sweep
+    points: list[int | None] = [None] if sweep is None else list(range(sweep.points))
+    out: list[Pair] = []
+    for point in points:
+        for first, second in itertools.combinations(campaign.controllers, 2):
+            pair = Pair(
+                Arm(scenario, first.label, _at(campaign, first, point), variant),
+                Arm(scenario, second.label, _at(campaign, second, point), variant),
+                "controllers",
+            )
+            if pair not in out:
+                out.append(pair)
+    return out
 
 
 def pairs(campaign: Campaign) -> list[Pair]:
     """The compared pairs (see the module docstring), in a fixed order."""
     out: list[Pair] = []
     sweep = campaign.sweep
-    points: list[int | None] = [None] if sweep is None else list(range(sweep.points))
     for scenario in campaign.scenario_names:
-        seen = set()
-        for point in points:
-            for first, second in itertools.combinations(campaign.controllers, 2):
-                pair = Pair(
-                    Arm(scenario, first.label, _at(campaign, first, point)),
-                    Arm(scenario, second.label, _at(campaign, second, point)),
-                    "controllers",
-                )
-                if pair not in seen:
-                    seen.add(pair)
-                    out.append(pair)
-        if sweep is not None:
+        for variant in campaign.variant_names:
+            out += _controller_pairs(campaign, scenario, variant)
+            if sweep is not None:
+                for controller in campaign.controllers:
+                    if sweep.affects(controller.name):
+                        out += _sweep_pairs(scenario, controller.label, sweep.designs(), variant)
+        for earlier, later in itertools.combinations([v.name for v in campaign.variants], 2):
             for controller in campaign.controllers:
-                if sweep.affects(controller.name):
-                    out += _sweep_pairs(scenario, controller.label, sweep.designs())
+                for point in points_of(campaign, controller):
+                    out.append(Pair(
+                        Arm(scenario, controller.label, point, later),
+                        Arm(scenario, controller.label, point, earlier),
+                        "variants",
+                    ))  # fmt: skip
     return out
 
 
-def _sweep_pairs(scenario: str, controller: str, designs: Sequence[str]) -> list[Pair]:
+def interactions(campaign: Campaign) -> list[Interaction]:
+    """Every pair of controllers in each later variant beside itself in each earlier one."""
+    out = []
+    names = [v.name for v in campaign.variants]
+    for scenario in campaign.scenario_names:
+        for earlier, later in itertools.combinations(names, 2):
+            before = _controller_pairs(campaign, scenario, earlier)
+            after = _controller_pairs(campaign, scenario, later)
+            out += [Interaction(a, b) for a, b in zip(after, before, strict=True)]
+    return out
+
+
+def _sweep_pairs(
+    scenario: str, controller: str, designs: Sequence[str], variant: str | None = None
+) -> list[Pair]:
     """One controller's sweep pairs: one-at-a-time points against the nominal one, grid pairs."""
     points = {name: [p for p, design in enumerate(designs) if design == name] for name in designs}
-    out = []
-    for p in points.get("each", []):
-        nominal = points["nominal"][0]
-        out.append(Pair(Arm(scenario, controller, p), Arm(scenario, controller, nominal), "sweep"))
-    for p, q in itertools.combinations(points.get("grid", []), 2):
-        out.append(Pair(Arm(scenario, controller, p), Arm(scenario, controller, q), "sweep"))
+
+    def arm(point: int) -> Arm:
+        return Arm(scenario, controller, point, variant)
+
+    out = [Pair(arm(p), arm(points["nominal"][0]), "sweep") for p in points.get("each", [])]
+    grid = itertools.combinations(points.get("grid", []), 2)
+    out += [Pair(arm(p), arm(q), "sweep") for p, q in grid]
     return out
 
 
@@ -163,9 +224,17 @@ def _at(campaign: Campaign, controller: ControllerSpec, point: int | None) -> in
     return point if sweep is not None and sweep.affects(controller.name) else None
 
 
-def task_key(digest: str, scenario: str, sample: int, controller: str, point: int | None) -> str:
+def task_key(
+    digest: str,
+    scenario: str,
+    sample: int,
+    controller: str,
+    point: int | None,
+    variant: str | None = None,
+) -> str:
     """The content key of one run (a file name: ``/`` and ``:`` are replaced)."""
-    key = f"{digest[:16]}-{scenario}-s{sample:05d}-{controller}"
+    where = scenario if variant is None else f"{scenario}-{variant}"
+    key = f"{digest[:16]}-{where}-s{sample:05d}-{controller}"
     key += "" if point is None else f"-p{point:04d}"
     return key.replace("/", "_").replace(":", "+")
 
@@ -182,7 +251,12 @@ def flat_columns(values: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def tasks(campaign: Campaign, keep_records: bool = False) -> list[Task]:
-    """Every run of the campaign: scenario, then sample, then controller, then sweep point."""
+    """Every run: scenario, then variant, then sample, then controller, then sweep point.
+
+    The overrides of a run are the scenario's own (arm, vehicle, controllers), the
+    variant's, the sample's seed, the sweep point's and the sample's draws, in this order;
+    the nominal model's (``oracle_model = "nominal"``) the same without the draws.
+    """
     digest = campaign_hash(campaign)
     points = sweep_points(campaign)
     swept_keys = campaign.sweep.keys if campaign.sweep is not None else ()
@@ -190,41 +264,44 @@ def tasks(campaign: Campaign, keep_records: bool = False) -> list[Task]:
     for index, (scenario, ref, base) in enumerate(
         zip(campaign.scenario_names, campaign.scenarios, campaign.base_overrides, strict=True)
     ):
-        for sample in range(campaign.samples):
-            seed = draws.sample_seed(campaign.seed, sample)
-            drawn = draws.draws(campaign, sample, index)
-            settings = {
-                key: value
-                for p in campaign.perturbations
-                for key, value in p.settings(drawn[p.key]).items()
-            }
-            seeded = (*base, adapter.override(SEED, seed))
-            perturbed = tuple(adapter.override(k, v) for k, v in settings.items())
-            for controller in campaign.controllers:
-                for point in points_of(campaign, controller):
-                    values = points[point] if point is not None else {}
-                    swept = tuple(adapter.override(k, v) for k, v in values.items())
-                    request = adapter.RunRequest(
-                        scenario=ref,
-                        overrides=(*seeded, *swept, *perturbed),
-                        duration=campaign.duration,
-                        controller=controller.name,
-                        preset=controller.preset,
-                        oracle_overrides=(*seeded, *swept)
-                        if campaign.oracle_model == "nominal"
-                        else None,
-                    )
-                    identity = {
-                        "scenario": scenario,
-                        "sweep_point": point,
-                        "sample": sample,
-                        "controller": controller.label,
-                        SEED: seed,
-                        **flat_columns({k: values.get(k) for k in swept_keys}),
-                        **flat_columns(settings),
-                    }
-                    key = task_key(digest, scenario, sample, controller.label, point)
-                    out.append(Task(key, identity, RunTask(request, keep_records)))
+        for variant in campaign.variant_names:
+            named = {} if variant is None else {"variant": variant}
+            for sample in range(campaign.samples):
+                seed = draws.sample_seed(campaign.seed, sample)
+                drawn = draws.draws(campaign, sample, index)
+                settings = {
+                    key: value
+                    for p in campaign.perturbations
+                    for key, value in p.settings(drawn[p.key]).items()
+                }
+                seeded = (*base, *campaign.variant_overrides(variant), adapter.override(SEED, seed))
+                perturbed = tuple(adapter.override(k, v) for k, v in settings.items())
+                for controller in campaign.controllers:
+                    for point in points_of(campaign, controller):
+                        values = points[point] if point is not None else {}
+                        swept = tuple(adapter.override(k, v) for k, v in values.items())
+                        request = adapter.RunRequest(
+                            scenario=ref,
+                            overrides=(*seeded, *swept, *perturbed),
+                            duration=campaign.duration_of(scenario),
+                            controller=controller.name,
+                            preset=controller.preset,
+                            oracle_overrides=(*seeded, *swept)
+                            if campaign.oracle_model == "nominal"
+                            else None,
+                        )
+                        identity = {
+                            "scenario": scenario,
+                            **named,
+                            "sweep_point": point,
+                            "sample": sample,
+                            "controller": controller.label,
+                            SEED: seed,
+                            **flat_columns({k: values.get(k) for k in swept_keys}),
+                            **flat_columns(settings),
+                        }
+                        key = task_key(digest, scenario, sample, controller.label, point, variant)
+                        out.append(Task(key, identity, RunTask(request, keep_records)))
     return out
 
 
@@ -233,8 +310,16 @@ def _joints(campaign: Campaign) -> list[str]:
 
 
 def _metric_of(column: str, joints: Sequence[str]) -> tuple[int, str, str] | None:
-    """(metric index, metric, joint) of a ``<metric>_<joint>`` column, else None."""
-    for index, metric in enumerate(METRIC_UNITS):
+    """(metric index, metric, joint) of a metric column, else None.
+
+    A per-joint metric's column is ``<metric>_<joint>``; a vehicle metric's is the metric, its
+    joint :data:`~uvms_dyn.campaign.evaluation.VEHICLE`.
+    """
+    for index, metric in enumerate(UNITS):
+        if metric in VEHICLE_UNITS:
+            if column == metric:
+                return index, metric, VEHICLE
+            continue
         joint = column[len(metric) + 1 :]
         if column.startswith(f"{metric}_") and joint in joints:
             return index, metric, joint
@@ -242,10 +327,17 @@ def _metric_of(column: str, joints: Sequence[str]) -> tuple[int, str, str] | Non
 
 
 def metric_columns(campaign: Campaign, columns: Sequence[str]) -> list[tuple[str, str, str]]:
-    """(column, metric, joint) of every metric column among ``columns``, in their order."""
+    """(column, metric, joint) of every metric column among ``columns``, in their order.
+
+    Only the campaign's ``metrics`` when it names some.
+    """
     joints = _joints(campaign)
     found = ((column, _metric_of(column, joints)) for column in columns)
-    return [(column, parsed[1], parsed[2]) for column, parsed in found if parsed is not None]
+    return [
+        (column, parsed[1], parsed[2])
+        for column, parsed in found
+        if parsed is not None and (not campaign.metrics or parsed[1] in campaign.metrics)
+    ]
 
 
 def columns(campaign: Campaign, rows: Sequence[Mapping[str, Any]]) -> list[str]:
@@ -256,7 +348,8 @@ def columns(campaign: Campaign, rows: Sequence[Mapping[str, Any]]) -> list[str]:
     """
     joints = _joints(campaign)
     present = list(dict.fromkeys(column for row in rows for column in row))
-    leading = [*IDENTITY, "status", "message", WALL_TIME, SEED]
+    identity = [c for c in IDENTITY if c != "variant" or campaign.variants]
+    leading = [*identity, "status", "message", WALL_TIME, SEED]
     swept = list(campaign.sweep.keys) if campaign.sweep is not None else []
     drawn = [t for p in campaign.perturbations for t in (p.targets or (p.key,))]
 
@@ -271,7 +364,8 @@ def columns(campaign: Campaign, rows: Sequence[Mapping[str, Any]]) -> list[str]:
                     return (group, index, int(column[len(key) + 1 : -1]), "")
         parsed = _metric_of(column, joints)
         if parsed is not None:
-            return (3, parsed[0], joints.index(parsed[2]), "")
+            part = joints.index(parsed[2]) if parsed[2] in joints else len(joints)
+            return (3, parsed[0], part, "")
         return (4, 0, 0, column)
 
     return sorted(set(present) | set(leading), key=rank)

@@ -1,7 +1,8 @@
 """A campaign's report: ``statistics.json``, ``report.md`` and its figures (matplotlib, PNG).
 
-The report answers the campaign's claims (:mod:`uvms_dyn.campaign.claims`) first, then
-lists every paired comparison and, for a Latin-hypercube sweep, the significant rank
+The report answers the campaign's claims (:mod:`uvms_dyn.campaign.claims`) first (in every
+variant, and how each changes between variants), then lists every paired comparison, every
+interaction of a campaign with variants and, for a Latin-hypercube sweep, the significant rank
 correlations. Figures: per scenario and metric, the paired differences A − B of every
 compared pair of unswept (or nominal) arms, per joint (each sample a dot; the median with
 its 95 % interval as a bar); for a sweep, per scenario, swept controller and swept key,
@@ -12,6 +13,7 @@ dashed, and every Latin-hypercube run against its value.
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
 from collections.abc import Mapping, Sequence
@@ -20,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from uvms_dyn.campaign.evaluation import METRIC_UNITS
+from uvms_dyn.campaign.evaluation import UNITS, VEHICLE_UNITS
 from uvms_dyn.campaign.plan import Arm, Pair
 from uvms_dyn.campaign.schema import Campaign
 from uvms_dyn.campaign.statistics import paired_values
@@ -67,9 +69,15 @@ def report_markdown(
         f"- File: `{campaign.file.name}`; scenarios: {', '.join(campaign.scenario_names)}",
         f"- Controllers: {', '.join(c.label for c in campaign.controllers)}",
         f"- Samples: {campaign.samples}, seed {campaign.seed}; perturbed: {perturbed or 'nothing'}",
-        f"- Oracle model: {campaign.oracle_model}; duration: "
-        + (f"{campaign.duration:g} s" if campaign.duration is not None else "the scenarios'"),
+        f"- Oracle model: {campaign.oracle_model}; duration: {_durations(campaign)}",
     ]
+    if campaign.variants:
+        lines.append(
+            "- Variants: "
+            + "; ".join(f"{v.name} (`{' '.join(v.overrides)}`)" for v in campaign.variants)
+        )
+    if campaign.metrics:
+        lines.append(f"- Metrics tested: {', '.join(campaign.metrics)}")
     if campaign.sweep is not None:
         lines.append(
             f"- Sweep ({campaign.sweep.kind}, {campaign.sweep.points} points) over "
@@ -91,6 +99,8 @@ def report_markdown(
         lines += _sweep_table(campaign.sweep.keys, campaign.sweep.designs(), points)
     if statistics.get("claims"):
         lines += _claims_section(statistics)
+    if statistics.get("claim_interactions"):
+        lines += _claim_changes_section(statistics)
     lines += [
         "",
         "## Paired comparisons",
@@ -106,7 +116,7 @@ def report_markdown(
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for c in statistics["comparisons"]:
-        unit = METRIC_UNITS.get(c["metric"], "")
+        unit = UNITS.get(c["metric"], "")
         star = " *" if c["significant"] else ""
         lines.append(
             f"| {c['scenario']} | {c['a']} | {c['b']} | {c['metric']} [{unit}] | {c['joint']} "
@@ -115,12 +125,22 @@ def report_markdown(
             f"| {100 * c['win_rate']:.0f} % | {_number(c['p_value'])} "
             f"| {_number(c['p_holm'])}{star} |"
         )
+    if statistics.get("interactions"):
+        lines += _interactions_section(statistics)
     if statistics.get("correlations") is not None:
         lines += _correlations_section(statistics["correlations"], statistics["alpha"])
     if figures:
         lines += ["", "## Figures", ""]
         lines += [f"![{name}]({FIGURES}/{name})" for name in figures]
     return "\n".join(lines) + "\n"
+
+
+def _durations(campaign: Campaign) -> str:
+    """The campaign's duration as text: seconds, seconds by scenario, or the scenarios' own."""
+    if isinstance(campaign.duration, Mapping):
+        given = ", ".join(f"{name} {seconds:g} s" for name, seconds in campaign.duration.items())
+        return f"{given} (the others their own)"
+    return f"{campaign.duration:g} s" if campaign.duration is not None else "the scenarios'"
 
 
 def _value(value: Any) -> str:
@@ -153,16 +173,20 @@ def _claims_section(statistics: Mapping[str, Any]) -> list[str]:
         '"paper" is the reduction the paper reports in that table.',
     ]
     for claim in statistics["claims"]:
+        where = ""
+        if claim.get("variant") is not None:
+            where = f" (variant {claim['variant']})"
+        if claim.get("controller") is not None:
+            where = f" ({claim['controller']})"
         lines += [
             "",
             f"### {claim['source']}, {claim['scenario']}: {claim['lower']} lower than "
-            f"{claim['than']}",
+            f"{claim['than']}{where}",
             "",
         ]
         for metric, counts in claim["summary"].items():
-            joints = sum(counts.values())
             shown = ", ".join(f"{name} on {k}" for name, k in counts.items() if k)
-            lines.append(f"- **{metric}** ({joints} joints): {shown}")
+            lines.append(f"- **{metric}** ({_parts(metric, counts)}): {shown}")
         lines += [
             "",
             "| metric | joint | verdict | n | median A − B [CI] | reduced by % [CI] | paper % "
@@ -170,7 +194,7 @@ def _claims_section(statistics: Mapping[str, Any]) -> list[str]:
             "|---|---|---|---|---|---|---|---|",
         ]
         for r in claim["results"]:
-            unit = METRIC_UNITS.get(r["metric"], "")
+            unit = UNITS.get(r["metric"], "")
             if r["n"] == 0:
                 lines.append(f"| {r['metric']} [{unit}] | {r['joint']} | no data | 0 | | | | |")
                 continue
@@ -180,6 +204,80 @@ def _claims_section(statistics: Mapping[str, Any]) -> list[str]:
                 f"| {_number(r['reduced_by'])} {_interval(r['reduced_by_ci'])} "
                 f"| {_number(r['paper_reduced_by'], 4)} | {_number(r['p_holm'])} |"
             )
+    return lines
+
+
+def _parts(metric: str, counts: Mapping[str, int]) -> str:
+    """What a claim's metric was judged on: ``the vehicle`` or ``n joints``."""
+    return "the vehicle" if metric in VEHICLE_UNITS else f"{sum(counts.values())} joints"
+
+
+def _claim_changes_section(statistics: Mapping[str, Any]) -> list[str]:
+    """Per claim and pair of variants: how A − B changes, per metric and joint."""
+    lines = [
+        "",
+        "## How the claims change between variants",
+        "",
+        "The interaction: per sample, A − B in the later variant minus A − B in the earlier, "
+        f"its median with the {100 * statistics['confidence']:g} % BCa interval; "
+        f"**stronger** when p_Holm < {statistics['alpha']:g} and the interval lies below 0 "
+        "(A's lead grows in the later variant), **weaker** when above, not shown otherwise.",
+    ]
+    for claim in statistics["claim_interactions"]:
+        lines += [
+            "",
+            f"### {claim['source']}, {claim['scenario']}: {claim['lower']} lower than "
+            f"{claim['than']}, {claim['variant']} against {claim['reference']}",
+            "",
+        ]
+        for metric, counts in claim["summary"].items():
+            shown = ", ".join(f"{name} on {k}" for name, k in counts.items() if k)
+            lines.append(f"- **{metric}** ({_parts(metric, counts)}): {shown}")
+        lines += [
+            "",
+            f"| metric | joint | verdict | n | A − B in {claim['reference']} | A − B in "
+            f"{claim['variant']} | change [CI] | p_Holm |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        for r in claim["results"]:
+            unit = UNITS.get(r["metric"], "")
+            if r["n"] == 0:
+                lines.append(f"| {r['metric']} [{unit}] | {r['joint']} | no data | 0 | | | | |")
+                continue
+            lines.append(
+                f"| {r['metric']} [{unit}] | {r['joint']} | **{r['verdict']}** | {r['n']} "
+                f"| {_number(r['median_reference'])} | {_number(r['median_variant'])} "
+                f"| {_number(r['median_difference'])} {_interval(r['ci'])} "
+                f"| {_number(r['p_holm'])} |"
+            )
+    return lines
+
+
+def _interactions_section(statistics: Mapping[str, Any]) -> list[str]:
+    """Every interaction: what a later variant changes in each pair's A − B."""
+    lines = [
+        "",
+        "## Interactions between variants",
+        "",
+        "Per sample, A − B in the variant minus A − B in the reference variant (a sample enters "
+        "when all four runs ran ok); medians with BCa intervals; p is the one-sample Wilcoxon "
+        "signed-rank test of these differences, in the same Holm family as the comparisons; "
+        f"* marks p_Holm < {statistics['alpha']:g}.",
+        "",
+        "| scenario | A | B | variant − reference | metric | joint | n | A − B ref. "
+        "| A − B var. | change [CI] | p | p_Holm |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for c in statistics["interactions"]:
+        unit = UNITS.get(c["metric"], "")
+        star = " *" if c["significant"] else ""
+        lines.append(
+            f"| {c['scenario']} | {c['a']} | {c['b']} | {c['variant']} − {c['reference']} "
+            f"| {c['metric']} [{unit}] | {c['joint']} | {c['n']} "
+            f"| {_number(c['median_reference'])} | {_number(c['median_variant'])} "
+            f"| {_number(c['median_difference'])} {_interval(c['ci'])} "
+            f"| {_number(c['p_value'])} | {_number(c['p_holm'])}{star} |"
+        )
     return lines
 
 
@@ -201,9 +299,11 @@ def _correlations_section(correlations: Sequence[Mapping[str, Any]], alpha: floa
         "|---|---|---|---|---|---|---|---|",
     ]
     for c in significant:
-        unit = METRIC_UNITS.get(c["metric"], "")
+        unit = UNITS.get(c["metric"], "")
+        arm = Arm(c["scenario"], c["controller"], None, c["variant"]).label
         lines.append(
-            f"| {c['scenario']} | {c['controller']} | `{c['key']}` | {c['metric']} [{unit}] "
+            f"| {c['scenario']} | {arm} "
+            f"| `{c['key']}` | {c['metric']} [{unit}] "
             f"| {c['joint']} | {c['n']} | {c['rho']:+.2f} | {_number(c['p_holm'])} |"
         )
     return lines
@@ -252,7 +352,9 @@ def write_figures(
     sweep = campaign.sweep
     designs = sweep.designs() if sweep is not None else ()
     for scenario in campaign.scenario_names:
-        compared = [p for p in pairs if p.a.scenario == scenario and p.kind == "controllers"]
+        compared = [
+            p for p in pairs if p.a.scenario == scenario and p.kind in ("controllers", "variants")
+        ]
         unswept = [p for p in compared if _plain_arm(p.a, designs) and _plain_arm(p.b, designs)]
         for metric in dict.fromkeys(m for _, m, _ in metrics):
             columns = [(c, j) for c, m, j in metrics if m == metric]
@@ -261,15 +363,16 @@ def write_figures(
                 save(figure, f"{scenario}_{metric}_differences.png")
         if sweep is None:
             continue
-        for controller in campaign.controllers:
+        for controller, variant in itertools.product(campaign.controllers, campaign.variant_names):
             arms = {
                 a["point"]: a for a in statistics["arms"]
                 if a["scenario"] == scenario and a["controller"] == controller.label
-                and a["point"] is not None
+                and a["point"] is not None and a.get("variant") == variant
             }  # fmt: skip
             nominal = arms.get(0) if designs and designs[0] == "nominal" else None
             for key in sweep.keys if arms else ():
-                slug = f"{scenario}_{controller.label}_{key.replace('.', '_')}"
+                where = scenario if variant is None else f"{scenario}_{variant}"
+                slug = f"{where}_{controller.label}_{key.replace('.', '_')}"
                 curve = [
                     (points[p][key], arm) for p, arm in arms.items()
                     if designs[p] in ("each", "grid") and key in points[p]
@@ -279,7 +382,8 @@ def write_figures(
                 lhs = {p: points[p][key] for p in arms if designs[p] == "lhs"}
                 if lhs:
                     runs = [r for r in rows if r.get("scenario") == scenario
-                            and r.get("controller") == controller.label]  # fmt: skip
+                            and r.get("controller") == controller.label
+                            and r.get("variant") == variant]  # fmt: skip
                     save(_lhs_figure(plt, runs, lhs, key, metrics), f"{slug}_lhs.png")
     return names
 
@@ -292,22 +396,29 @@ def _differences(
     metric: str,
     statistics: Mapping[str, Any],
 ) -> Any:
-    """Paired differences A − B per joint (one panel each), every pair side by side."""
-    if not pairs or not columns:
+    """Paired differences A − B per joint (one panel each), every pair with data side by side."""
+    values = {
+        (pair, column): paired_values(_rows(rows, pair.a), _rows(rows, pair.b), column)
+        for pair in pairs
+        for column, _ in columns
+    }
+    pairs = [p for p in pairs if any(values[p, column][0].size for column, _ in columns)]
+    if not pairs:
         return None
     intervals = {(c["scenario"], c["a"], c["b"], c["column"]): c for c in statistics["comparisons"]}
-    figure, axes = plt.subplots(1, len(columns), figsize=(3.2 * len(columns), 3.4), squeeze=False)
+    width = max(3.2, 0.45 * len(pairs) + 1.2)
+    figure, axes = plt.subplots(
+        1, len(columns), figsize=(width * len(columns), 4.2), squeeze=False
+    )
     jitter = np.random.default_rng(0)
-    drawn = False
     for axis, (column, joint) in zip(axes[0], columns, strict=True):
         for index, pair in enumerate(pairs):
-            a, b = paired_values(_rows(rows, pair.a), _rows(rows, pair.b), column)
+            a, b = values[pair, column]
             if not a.size:
                 continue
             difference = a - b
             x = index + jitter.uniform(-0.15, 0.15, difference.size)
             axis.plot(x, difference, ".", color="0.55", markersize=4)
-            drawn = True
             found = intervals.get((pair.a.scenario, pair.a.label, pair.b.label, column))
             if found is None:
                 continue
@@ -315,15 +426,19 @@ def _differences(
             low, high = (np.nan if v is None else v for v in found["ci"])
             axis.errorbar([index], [median], [[median - low], [high - median]], fmt="o", color="C0")
         axis.axhline(0.0, color="k", linewidth=0.8)
-        axis.set_xticks(
-            range(len(pairs)), [f"{p.a.label}\n− {p.b.label}" for p in pairs], fontsize=7
-        )
+        axis.set_xticks(range(len(pairs)), [_pair_label(p) for p in pairs], fontsize=6,
+                        rotation=60, ha="right")  # fmt: skip
         axis.set_title(joint)
-    axes[0][0].set_ylabel(f"{metric} A − B [{METRIC_UNITS.get(metric, '')}]")
-    if not drawn:
-        plt.close(figure)
-        return None
+    axes[0][0].set_ylabel(f"{metric} A − B [{UNITS.get(metric, '')}]")
     return figure
+
+
+def _pair_label(pair: Pair) -> str:
+    """A tick label: ``A − B`` (with the variant below), or ``A: later − earlier``."""
+    if pair.kind == "variants":
+        return f"{pair.a.plain}: {pair.a.variant} − {pair.b.variant}"
+    text = f"{pair.a.plain} − {pair.b.plain}"
+    return text if pair.a.variant is None else f"{text} [{pair.a.variant}]"
 
 
 def _rows(rows: Sequence[Mapping[str, Any]], arm: Arm) -> list[Mapping[str, Any]]:
@@ -376,7 +491,7 @@ def _sweep_figure(
             if nominal is not None and nominal["metrics"].get(column):
                 axis.axhline(nominal["metrics"][column]["median"], color=line.get_color(),
                              linestyle="--", linewidth=0.8)  # fmt: skip
-        axis.set_ylabel(f"{metric} [{METRIC_UNITS.get(metric, '')}]")
+        axis.set_ylabel(f"{metric} [{UNITS.get(metric, '')}]")
     axes[-1, 0].set_xlabel(key)
     axes[0, 0].legend(fontsize=7)
     return figure
@@ -398,7 +513,7 @@ def _lhs_figure(
         for column, _, joint in (m for m in metrics if m[1] == metric):
             y = np.array([np.nan if r.get(column) is None else r[column] for r in chosen], float)
             axis.plot(x, y, ".", label=joint, markersize=3)
-        axis.set_ylabel(f"{metric} [{METRIC_UNITS.get(metric, '')}]")
+        axis.set_ylabel(f"{metric} [{UNITS.get(metric, '')}]")
     axes[-1, 0].set_xlabel(f"{key} (Latin hypercube)")
     axes[0, 0].legend(fontsize=7)
     return figure

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 from uvms_dyn.campaign import adapter, plan, report
-from uvms_dyn.campaign.claims import evaluate_claims
+from uvms_dyn.campaign.claims import evaluate_claims, evaluate_interactions
 from uvms_dyn.campaign.engine import Tally, dask_client, run_tasks
 from uvms_dyn.campaign.evaluation import evaluate_run
 from uvms_dyn.campaign.schema import Campaign, load_campaign
@@ -128,16 +128,18 @@ def _analyse(
     metrics = plan.metric_columns(campaign, plan.columns(campaign, rows))
     pairs = plan.pairs(campaign)
     statistics = campaign_statistics(
-        rows, plan.arms(campaign), pairs, metrics, campaign.seed, resamples
-    )
+        rows, plan.arms(campaign), pairs, metrics, campaign.seed, resamples,
+        plan.interactions(campaign),
+    )  # fmt: skip
     points = plan.sweep_points(campaign)
     sweep = campaign.sweep
     if sweep is not None and sweep.lhs:
         designs = sweep.designs()
         lhs = {p: points[p] for p, design in enumerate(designs) if design == "lhs"}
         groups = [
-            (scenario, controller.label)
+            (scenario, controller.label, variant)
             for scenario in campaign.scenario_names
+            for variant in campaign.variant_names
             for controller in campaign.controllers
             if sweep.affects(controller.name)
         ]
@@ -146,10 +148,18 @@ def _analyse(
         joints = dict(zip(campaign.scenario_names, campaign.scenario_joints, strict=True))
         nominal = sweep is not None and sweep.designs()[0] == "nominal"
         stand_ins = {
-            c.label: f"{c.label} #0" for c in campaign.controllers
+            c.label: 0 for c in campaign.controllers
             if nominal and sweep.affects(c.name)  # type: ignore[union-attr]
         }  # fmt: skip
-        statistics["claims"] = evaluate_claims(campaign.claims, statistics, joints, stand_ins)
+        variants = [v.name for v in campaign.variants]
+        labels = [c.label for c in campaign.controllers]
+        statistics["claims"] = evaluate_claims(
+            campaign.claims, statistics, joints, stand_ins, variants, labels
+        )
+        if variants:
+            statistics["claim_interactions"] = evaluate_interactions(
+                campaign.claims, statistics, joints, stand_ins, variants
+            )
     statistics_path = report.write_statistics(directory, statistics)
     figures = report.write_figures(directory, campaign, rows, pairs, metrics, statistics, points)
     report_path = report.write_report(directory, campaign, statistics, points, figures)

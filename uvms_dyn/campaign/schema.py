@@ -5,10 +5,15 @@
     name = "demo"
     scenario = "paper_step1"                # shipped name or path; or scenarios = [...]
     duration = 5.0                          # optional: replaces simulation.duration [s]
+                                            # (or a table: scenario name -> seconds)
     controllers = ["pid", "asmc_pid_fat@sim"]   # NAME or NAME@PRESET
     samples = 8                             # Monte Carlo samples (each one drawn plant)
     seed = 1
-    oracle_model = "nominal"                # the oracle's model: "nominal" or "drawn" plant
+    oracle_model = "nominal"                # the oracle's and the DP's model: "nominal"/"drawn"
+    metrics = ["overshoot", "mate"]         # optional: the metrics the statistics test
+    [variants]                              # optional: the same runs under scenario variants
+    fixed = ['base.vehicle="uvic1"', 'base.kind="fixed"']
+    dp = ['base.vehicle="uvic1"', 'base.kind="dp"']
     [perturb]                               # any key `uvms run --set` accepts
     "actuator.deadband" = { relative = 0.2 }  # each joint's nominal·(1 ± 0.2), uniform
     "sensor.noise" = { uniform = [0.0, 0.05] }
@@ -22,7 +27,7 @@
     source = "Table 2"
     scenario = "paper_step1"
     metrics = ["overshoot", "steady_state_error"]
-    lower = "asmc_pid_fat@sim"              # claimed lower than ...
+    lower = "asmc_pid_fat@sim"              # claimed lower than ... (or two variants)
     than = "pid"                            # ... this one (listed after it)
     paper = "table2"                        # optional: the paper's "reduced by" beside ours
 
@@ -37,11 +42,21 @@ and sweep key is checked by applying it to every scenario (the perturbation's ex
 values, or its mean for a normal, and every sweep value), so a key that does not exist
 or a value the scenario rejects is a :class:`~uvms_dyn.errors.CampaignError` naming the
 campaign file, the key and the scenario's own message, before anything runs.
+
+Variants (``[variants]``: a name → ``--set`` overrides each) run every sample, controller and
+sweep point once more per variant, on the same draws (common random numbers): each variant's
+overrides come after the scenario's own and before the sweep's and the draws'. A key a
+variant sets may be neither perturbed nor swept, and every perturbed key must have the same
+nominal value and the same per-name keys in every variant of a scenario, so that a sample is
+the same plant in each. A claim's ``lower`` and ``than`` name either two controllers (the
+claim is answered in every variant, and its change between variants, the interaction,
+beside) or two variants (the same controller in both, for every controller).
 """
 
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -51,22 +66,26 @@ import numpy as np
 
 from uvms_dyn import assets
 from uvms_dyn.campaign import adapter
-from uvms_dyn.campaign.evaluation import METRIC_UNITS
+from uvms_dyn.campaign.evaluation import UNITS
 from uvms_dyn.errors import CampaignError, UvmsError, did_you_mean
 from uvms_dyn.experiment.controller_spec import ControllerSpec, resolve_controller
 from uvms_dyn.experiment.limits import check_limits
+from uvms_dyn.experiment.overrides import parse_override
+from uvms_dyn.experiment.scenario import Scenario
 from uvms_dyn.experiment.tomlio import read_toml
 from uvms_dyn.paper import paper_data
 
 TOP_KEYS = (
     "name", "description", "scenario", "scenarios", "duration", "controllers", "samples",
-    "seed", "oracle_model", "perturb", "sweep", "sweep_points", "claims",
+    "seed", "oracle_model", "metrics", "variants", "perturb", "sweep", "sweep_points", "claims",
 )  # fmt: skip
 CLAIM_KEYS = ("source", "scenario", "metrics", "lower", "than", "paper")
 PAPER_METRICS = {"voltage_sd": "sd"}
 """Our metric names that ``paper.toml`` spells otherwise (the rest are spelt alike)."""
 DISTRIBUTIONS = ("relative", "uniform", "normal")
 ORACLE_MODELS = ("nominal", "drawn")
+VARIANT_NAME = re.compile(r"[A-Za-z0-9_-]+")
+"""A variant's name: letters, digits, ``_`` and ``-`` (it is part of the runs' file names)."""
 RESERVED_KEYS = {
     "simulation.seed": "each sample draws its own seed from the campaign seed",
     "simulation.duration": "the campaign's duration sets it",
@@ -210,11 +229,15 @@ class Claim:
         source: Where the paper makes it (``Table 2``).
         scenario: The campaign scenario (its name) it is tested on.
         metrics: The metrics claimed lower (names of
-            :data:`~uvms_dyn.campaign.evaluation.METRIC_UNITS`), on every controlled joint.
-        lower: The controller label claimed lower (listed before ``than``: arm A).
-        than: The controller label it is compared with (arm B).
+            :data:`~uvms_dyn.campaign.evaluation.UNITS`), on every controlled joint (a
+            vehicle metric: on the vehicle).
+        lower: The controller label claimed lower (listed before ``than``: arm A), or a
+            variant's name (listed after ``than``: the later variant is arm A).
+        than: The controller label (or variant) it is compared with (arm B).
         paper: The ``paper.toml`` table whose "reduced by" percentages stand beside ours,
             or ``""``.
+        kind: ``"controllers"`` (two controllers, in every variant) or ``"variants"`` (two
+            variants, for every controller).
     """
 
     source: str
@@ -223,6 +246,20 @@ class Claim:
     lower: str
     than: str
     paper: str = ""
+    kind: str = "controllers"
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One variant of every scenario: the same runs with more ``--set`` overrides.
+
+    Attributes:
+        name: Its name (:data:`VARIANT_NAME`), in the runs' keys and the table's ``variant``.
+        overrides: ``key=value`` overrides, applied after the scenario's own.
+    """
+
+    name: str
+    overrides: tuple[str, ...]
 
 
 @dataclass(frozen=True)
@@ -239,7 +276,8 @@ class Campaign:
         scenario_joints: Each scenario's controlled joints, same order.
         base_overrides: Per scenario: the overrides every run of it gets (arm, vehicle,
             controllers).
-        duration: Simulated time [s] replacing each scenario's, or None.
+        duration: Simulated time [s] replacing each scenario's, a mapping scenario name →
+            seconds (the others keep theirs), or None (see :meth:`duration_of`).
         controllers: The controllers, in file order (the first is "A" of each pair).
         samples: Monte Carlo samples.
         seed: Campaign seed (of every draw and every sample's scenario seed).
@@ -249,6 +287,8 @@ class Campaign:
         arm: The URDF replacing every scenario's arm (``--arm``), or None.
         vehicle: The vehicle file every scenario's arm rides (``--vehicle``), or None.
         claims: Claims of the paper the report answers (``[[claims]]``), file order.
+        variants: The scenario variants (``[variants]``), file order; empty without.
+        metrics: The metrics the statistics compare (``metrics``); empty: every metric.
     """
 
     name: str
@@ -259,7 +299,7 @@ class Campaign:
     scenario_digests: tuple[str, ...]
     scenario_joints: tuple[tuple[str, ...], ...]
     base_overrides: tuple[tuple[str, ...], ...]
-    duration: float | None
+    duration: float | Mapping[str, float] | None
     controllers: tuple[ControllerSpec, ...]
     samples: int
     seed: int
@@ -269,21 +309,42 @@ class Campaign:
     arm: Path | None
     claims: tuple[Claim, ...] = ()
     vehicle: Path | None = None
+    variants: tuple[Variant, ...] = ()
+    metrics: tuple[str, ...] = ()
+
+    def duration_of(self, scenario: str) -> float | None:
+        """The simulated time [s] of scenario ``scenario`` (its name), or None for its own."""
+        if isinstance(self.duration, Mapping):
+            return self.duration.get(scenario)
+        return self.duration
+
+    @property
+    def variant_names(self) -> tuple[str | None, ...]:
+        """The variants' names, or (None,) without variants: what every run is repeated in."""
+        return tuple(v.name for v in self.variants) or (None,)
+
+    def variant_overrides(self, name: str | None) -> tuple[str, ...]:
+        """The overrides of variant ``name`` (none for None)."""
+        return next((v.overrides for v in self.variants if v.name == name), ())
 
     def to_mapping(self) -> dict[str, Any]:
         """Every value that decides a run's result, as plain data (the campaign hash's input).
 
-        The name, description, sample count, controller list and claims are left out: they
-        choose which runs exist or what the report asks, not what one run gives, so
-        ``--resume`` may add samples or controllers to a stored campaign.
+        The name, description, sample count, controller list, metrics and claims are left
+        out: they choose which runs exist or what the report asks, not what one run gives, so
+        ``--resume`` may add samples or controllers to a stored campaign. The variants enter
+        only when there are some (a campaign without keeps its hash).
         """
-        return {
+        variants = {"variants": {v.name: list(v.overrides) for v in self.variants}}
+        return ({} if not self.variants else variants) | {
             "scenarios": [
                 {"scenario": name, "digest": digest}
                 for name, digest in zip(self.scenario_names, self.scenario_digests, strict=True)
             ],
             "base_overrides": [list(o) for o in self.base_overrides],
-            "duration": self.duration,
+            "duration": dict(self.duration)
+            if isinstance(self.duration, Mapping)
+            else self.duration,
             "seed": self.seed,
             "perturb": {p.key: p.to_mapping() for p in self.perturbations},
             "oracle_model": self.oracle_model,
@@ -340,9 +401,7 @@ def load_campaign(
     name = where.text(data, "name", file.stem)
     description = where.text(data, "description", "")
     references = _scenario_list(data, where)
-    duration = data.get("duration")
-    if duration is not None and not (_is_number(duration) and duration > 0):
-        raise where.error("duration", duration, "expected a number of seconds > 0")
+    duration = _duration(data, where)
     controllers = _controllers(data, where)
     samples = where.integer(data, "samples", None, minimum=1)
     seed = where.integer(data, "seed", 0, minimum=0)
@@ -350,6 +409,8 @@ def load_campaign(
     if oracle_model not in ORACLE_MODELS:
         hint = did_you_mean(oracle_model, ORACLE_MODELS)
         raise where.error("oracle_model", oracle_model, f"expected one of {ORACLE_MODELS}{hint}")
+    metrics = _metrics(data, where)
+    variants = _variants(data, where, controllers)
 
     refs, names, digests, bases, loaded = [], [], [], [], []
     for text in references:
@@ -358,7 +419,8 @@ def load_campaign(
             arm_override = [adapter.override("arm.urdf", str(arm_path))] if arm_path else []
             if vehicle_path is not None:
                 arm_override.append(adapter.override("base.vehicle", str(vehicle_path)))
-            scenario = adapter.check(ref, arm_override, duration)
+            own = _own(duration, adapter.load(ref, arm_override).name)
+            scenario = adapter.check(ref, arm_override, own)
             check_limits(scenario, allow_large)
         except UvmsError as exc:
             raise where.error("scenario", text, str(exc)) from None
@@ -369,14 +431,19 @@ def load_campaign(
         names.append(scenario.name)
         digests.append(adapter.digest(scenario))
         bases.append(base)
-        loaded.append(scenario)
+        loaded.append(_in_variants(ref, base, own, variants, where, allow_large) or (scenario,))
     if len(set(names)) != len(names):
         raise where.error("scenarios", references, f"names a scenario twice (names {names})")
+    if isinstance(duration, dict) and set(duration) - set(names):
+        unknown = sorted(set(duration) - set(names))
+        raise where.error("duration", unknown, f"not scenarios of the campaign {names}")
+    first = variants[0].overrides if variants else ()
 
     def probe(index: int, label: str, key: str) -> None:
         """Raise the scenario's own error if it rejects ``key`` (set to 1) at all."""
+        overrides = [*bases[index], *first, adapter.override(key, 1.0)]
         try:
-            adapter.check(refs[index], [*bases[index], adapter.override(key, 1.0)], duration)
+            adapter.check(refs[index], overrides, _own(duration, names[index]))
         except UvmsError as exc:
             raise where.error(label, key, str(exc)) from None
 
@@ -396,6 +463,14 @@ def load_campaign(
         both = sorted(set(sweep.keys) & {p.key for p in perturbations})
         if both:
             raise where.error("sweep", both, "keys both swept and perturbed")
+    drawn = {*settings, *(p.key for p in perturbations), *(sweep.keys if sweep else ())}
+    for variant in variants:
+        clash = sorted({parse_override(text)[0] for text in variant.overrides} & drawn)
+        if clash:
+            raise where.error(
+                f"variants.{variant.name}", list(variant.overrides),
+                f"sets {clash}, which the campaign also perturbs or sweeps",
+            )  # fmt: skip
     campaign = Campaign(
         name=name,
         description=description,
@@ -403,9 +478,9 @@ def load_campaign(
         scenarios=tuple(refs),
         scenario_names=tuple(names),
         scenario_digests=tuple(digests),
-        scenario_joints=tuple(scenario.arm.controlled for scenario in loaded),
+        scenario_joints=tuple(scenario[0].arm.controlled for scenario in loaded),
         base_overrides=tuple(bases),
-        duration=float(duration) if duration is not None else None,
+        duration=duration,
         controllers=controllers,
         samples=samples,
         seed=seed,
@@ -413,8 +488,10 @@ def load_campaign(
         oracle_model=oracle_model,
         sweep=sweep,
         arm=arm_path,
-        claims=_claims(data, where, tuple(names), controllers),
+        claims=_claims(data, where, tuple(names), controllers, variants),
         vehicle=vehicle_path,
+        variants=variants,
+        metrics=metrics,
     )
     _check_keys(campaign, where, allow_large)
     return campaign
@@ -484,6 +561,96 @@ def _scenario_list(data: Mapping[str, Any], where: _Where) -> list[str]:
     return value
 
 
+def _duration(data: Mapping[str, Any], where: _Where) -> float | dict[str, float] | None:
+    """``duration``: seconds for every scenario, a table scenario name → seconds, or None."""
+    value = data.get("duration")
+    if value is None:
+        return None
+    if isinstance(value, dict) and value:
+        for scenario, seconds in value.items():
+            if not (_is_number(seconds) and seconds > 0):
+                raise where.error(f"duration.{scenario}", seconds, "expected seconds > 0")
+        return {scenario: float(seconds) for scenario, seconds in value.items()}
+    if not (_is_number(value) and value > 0):
+        raise where.error(
+            "duration", value, "expected a number of seconds > 0, or a table of them by scenario"
+        )
+    return float(value)
+
+
+def _own(duration: float | Mapping[str, float] | None, scenario: str) -> float | None:
+    """The duration [s] of scenario ``scenario`` (None: its own)."""
+    return duration.get(scenario) if isinstance(duration, Mapping) else duration
+
+
+def _metrics(data: Mapping[str, Any], where: _Where) -> tuple[str, ...]:
+    """``metrics``: the metrics the statistics test (empty: every one)."""
+    value = data.get("metrics")
+    if value is None:
+        return ()
+    if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
+        raise where.error("metrics", value, "expected a non-empty list of metric names")
+    for metric in value:
+        if metric not in UNITS:
+            hint = did_you_mean(metric, UNITS)
+            raise where.error("metrics", metric, f"unknown metric{hint}; valid: {list(UNITS)}")
+    return tuple(dict.fromkeys(value))
+
+
+def _variants(
+    data: Mapping[str, Any], where: _Where, controllers: Sequence[ControllerSpec]
+) -> tuple[Variant, ...]:
+    """``[variants]``: two or more named lists of ``--set`` overrides."""
+    table = where.table(data, "variants")
+    if not table:
+        if "variants" in data:
+            raise where.error("variants", table, "expected two or more variants")
+        return ()
+    if len(table) < 2:
+        raise where.error("variants", table, "expected two or more variants to compare")
+    labels = {c.label for c in controllers}
+    out = []
+    for name, overrides in table.items():
+        label = f"variants.{name}"
+        if not VARIANT_NAME.fullmatch(name) or name in labels:
+            raise where.error(
+                label, overrides, "a variant's name is letters, digits, _ and -, and no "
+                "controller's label",
+            )  # fmt: skip
+        if not isinstance(overrides, list) or not all(isinstance(o, str) for o in overrides):
+            raise where.error(label, overrides, "expected a list of key=value overrides")
+        for text in overrides:
+            try:
+                key, _ = parse_override(text)
+            except UvmsError as exc:
+                raise where.error(label, text, str(exc)) from None
+            if key in RESERVED_KEYS:
+                raise where.error(label, text, f"cannot be set by a variant: {RESERVED_KEYS[key]}")
+        out.append(Variant(name, tuple(overrides)))
+    return tuple(out)
+
+
+def _in_variants(
+    ref: str,
+    base: Sequence[str],
+    duration: float | None,
+    variants: Sequence[Variant],
+    where: _Where,
+    allow_large: bool,
+) -> tuple[Scenario, ...]:
+    """The scenario in each variant (empty without variants), each checked."""
+    out = []
+    for variant in variants:
+        try:
+            scenario = adapter.check(ref, [*base, *variant.overrides], duration)
+            check_limits(scenario, allow_large)
+        except UvmsError as exc:
+            raise where.error(f"variants.{variant.name}", list(variant.overrides),
+                              str(exc)) from None  # fmt: skip
+        out.append(scenario)
+    return tuple(out)
+
+
 def _controllers(data: Mapping[str, Any], where: _Where) -> tuple[ControllerSpec, ...]:
     value = data.get("controllers")
     if not isinstance(value, list) or not value or not all(isinstance(v, str) for v in value):
@@ -512,10 +679,11 @@ def _numbers(value: Any) -> np.ndarray | None:
 def _perturbation(
     key: str,
     entry: Any,
-    scenarios: Sequence[Any],
+    scenarios: Sequence[Sequence[Scenario]],
     where: _Where,
     probe: Callable[[int, str, str], None],
 ) -> Perturbation:
+    """One ``[perturb]`` entry, resolved in every scenario (each in every variant)."""
     label = f"perturb.{key}"
     if not isinstance(entry, dict):
         raise where.error(label, entry, "expected a table such as { relative = 0.2 }")
@@ -529,9 +697,11 @@ def _perturbation(
         raise where.error(f"{label}.shared", shared, "expected true or false")
     if key in RESERVED_KEYS:
         raise where.error(label, entry, f"cannot be perturbed: {RESERVED_KEYS[key]}")
-    per_name = {adapter.targets(scenario, key) for scenario in scenarios}
+    per_name = {adapter.targets(one, key) for variants in scenarios for one in variants}
     if len(per_name) > 1:
-        raise where.error(label, entry, "stands for other joints or links in each scenario")
+        raise where.error(
+            label, entry, "stands for other joints, links or thrusters in each scenario or variant"
+        )
     targets = per_name.pop()
     value = entry[distribution]
     if distribution == "relative":
@@ -539,13 +709,21 @@ def _perturbation(
         if first is None or first.ndim or first < 0:
             raise where.error(f"{label}.relative", value, "expected a number >= 0")
         nominals = []
-        for index, scenario in enumerate(scenarios):
+        for index, variants in enumerate(scenarios):
+            scenario = variants[0]
             nominal = adapter.nominal_value(scenario, key)
             if _numbers(nominal) is None:
                 probe(index, label, key)  # the scenario's own message for a key it lacks
                 raise where.error(
                     label, entry, f"has no single numeric nominal value in scenario "
                     f"{scenario.name!r} ({nominal!r}); give uniform or normal bounds instead",
+                )  # fmt: skip
+            others = [adapter.nominal_value(one, key) for one in variants[1:]]
+            if any(other != nominal for other in others):
+                raise where.error(
+                    label, entry, f"has another nominal value in each variant of scenario "
+                    f"{scenario.name!r} ({[nominal, *others]!r}): a sample would be another "
+                    "plant in each",
                 )  # fmt: skip
             nominals.append(nominal)
         return Perturbation(key, distribution, float(first), None, tuple(nominals), shared, targets)
@@ -629,11 +807,13 @@ def _claims(
     where: _Where,
     scenarios: Sequence[str],
     controllers: Sequence[ControllerSpec],
+    variants: Sequence[Variant] = (),
 ) -> tuple[Claim, ...]:
     entries = data.get("claims", [])
     if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
         raise where.error("claims", entries, "expected an array of tables ([[claims]])")
     labels = [c.label for c in controllers]
+    names = [v.name for v in variants]
     tables = paper_data()["tables"]
     claims = []
     for index, entry in enumerate(entries):
@@ -648,29 +828,41 @@ def _claims(
                 entry["scenario"],
                 f"not a scenario of the campaign {scenarios}",
             )
+        kind = "variants" if entry["lower"] in names else "controllers"
+        valid = names if kind == "variants" else labels
         for key in ("lower", "than"):
-            if entry[key] not in labels:
-                hint = did_you_mean(entry[key], labels)
+            if entry[key] not in valid:
+                hint = did_you_mean(entry[key], valid)
+                what = "variant" if kind == "variants" else "controller"
                 raise where.error(
                     f"{label}.{key}",
                     entry[key],
-                    f"not a controller of the campaign{hint}: {labels}",
+                    f"not a {what} of the campaign{hint}: {valid} (lower and than name two "
+                    "controllers or two variants)",
                 )
-        if labels.index(entry["lower"]) >= labels.index(entry["than"]):
+        if kind == "controllers" and labels.index(entry["lower"]) >= labels.index(entry["than"]):
             raise where.error(
                 f"{label}.lower", entry["lower"],
                 f"must be listed before {entry['than']!r} in controllers (A of the pair)",
+            )  # fmt: skip
+        if kind == "variants" and names.index(entry["lower"]) <= names.index(entry["than"]):
+            raise where.error(
+                f"{label}.lower", entry["lower"],
+                f"must be listed after {entry['than']!r} in variants (the later variant is A)",
             )  # fmt: skip
         metrics = entry.get("metrics")
         if not isinstance(metrics, list) or not metrics:
             raise where.error(f"{label}.metrics", metrics, "expected a non-empty list of metrics")
         for metric in metrics:
-            if metric not in METRIC_UNITS:
-                hint = did_you_mean(str(metric), METRIC_UNITS)
+            if metric not in UNITS:
+                hint = did_you_mean(str(metric), UNITS)
                 raise where.error(
-                    f"{label}.metrics", metric, f"unknown metric{hint}; valid: {list(METRIC_UNITS)}"
+                    f"{label}.metrics", metric, f"unknown metric{hint}; valid: {list(UNITS)}"
                 )
         paper = entry.get("paper", "")
+        if paper and kind == "variants":
+            message = "the paper compares controllers, not variants"
+            raise where.error(f"{label}.paper", paper, message)
         if paper:
             if paper not in tables:
                 hint = did_you_mean(str(paper), tables)
@@ -680,7 +872,7 @@ def _claims(
                 raise where.error(f"{label}.paper", paper, f"has no column for {missing}")
         claims.append(
             Claim(entry["source"], entry["scenario"], tuple(metrics), entry["lower"],
-                  entry["than"], paper)
+                  entry["than"], paper, kind)
         )  # fmt: skip
     return tuple(claims)
 
@@ -694,17 +886,22 @@ def _check_keys(campaign: Campaign, where: _Where, allow_large: bool) -> None:
             swept += [(key, value) for key, values in design.items() for value in values]
         for key, (low, high, integer) in sweep.lhs.items():
             swept += [(key, int(v) if integer else v) for v in (low, high)]
-    for index, (ref, base) in enumerate(
-        zip(campaign.scenarios, campaign.base_overrides, strict=True)
+    for index, (name, ref, base) in enumerate(
+        zip(campaign.scenario_names, campaign.scenarios, campaign.base_overrides, strict=True)
     ):
         trials = [(f"sweep.{key}", {key: value}, value) for key, value in swept]
         for perturbation in campaign.perturbations:
             label = f"perturb.{perturbation.key}"
             trials += [(label, perturbation.settings(v), v) for v in perturbation.extremes(index)]
-        for label, settings, value in trials:
-            overrides = [adapter.override(k, v) for k, v in settings.items()]
-            try:
-                trial = adapter.check(ref, [*base, *overrides], campaign.duration)
-                check_limits(trial, allow_large)
-            except UvmsError as exc:
-                raise where.error(label, value, str(exc)) from None
+        for variant in campaign.variant_names:
+            chosen = campaign.variant_overrides(variant)
+            for label, settings, value in trials:
+                overrides = [adapter.override(k, v) for k, v in settings.items()]
+                try:
+                    trial = adapter.check(
+                        ref, [*base, *chosen, *overrides], campaign.duration_of(name)
+                    )
+                    check_limits(trial, allow_large)
+                except UvmsError as exc:
+                    suffix = f" (variant {variant})" if variant is not None else ""
+                    raise where.error(label, value, f"{exc}{suffix}") from None

@@ -16,6 +16,13 @@ When every resample gives the same value (every d_i equal, say) the interval is 
 value; where BCa is otherwise undefined it is NaN. Every resampling is seeded, so the statistics of
 a table are reproducible.
 
+With scenario variants, the *interaction* of a pair of controllers between an earlier
+variant r and a later one v (:class:`~uvms_dyn.campaign.plan.Interaction`) is, per sample,
+d_i = (a_i^v − b_i^v) − (a_i^r − b_i^r): how much the variant changes A − B. Its median has
+the same BCa interval (resampling samples) and its Wilcoxon signed-rank p-value (one
+sample, two-sided; 1 when every d_i is 0) joins the campaign's Holm family. A sample enters
+only if all four runs ran ``ok`` with a finite metric.
+
 For the Latin-hypercube points of a sweep, :func:`rank_correlations` gives Spearman's rank
 correlation of every metric with every swept value (its own Holm family).
 
@@ -36,7 +43,7 @@ import numpy as np
 from scipy import stats
 
 from uvms_dyn.campaign.engine import STATUSES
-from uvms_dyn.campaign.plan import Arm, Pair
+from uvms_dyn.campaign.plan import Arm, Interaction, Pair
 
 CONFIDENCE = 0.95
 ALPHA = 0.05
@@ -44,8 +51,8 @@ MIN_PAIRS = 2
 RESAMPLES = 9999
 RULE = (
     "A sample enters the comparison of arms A and B only if both ran ok on it and the "
-    "metric is finite in both; diverged and failed runs are counted per arm, and each "
-    "comparison reports the number of samples n it used."
+    "metric is finite in both (an interaction: all four arms); diverged and failed runs are "
+    "counted per arm, and each comparison reports the number of samples n it used."
 )
 
 
@@ -160,6 +167,80 @@ def compare_paired(
     return PairedComparison(a.size, median, ci, p_value, win_rate, reduced, reduced_ci)
 
 
+class InteractionComparison(NamedTuple):
+    """What a later variant changes in A − B, paired by sample.
+
+    Attributes:
+        n: Number of samples (all four runs usable).
+        median_difference: median((a − b) − (c − d)), in the metric's unit.
+        ci: 95 % BCa interval (low, high) of the median.
+        p_value: Two-sided Wilcoxon signed-rank p-value of the differences (uncorrected).
+        median_variant: median(a − b), A − B in the later variant.
+        median_reference: median(c − d), A − B in the earlier variant.
+    """
+
+    n: int
+    median_difference: float
+    ci: tuple[float, float]
+    p_value: float
+    median_variant: float
+    median_reference: float
+
+
+def interaction_values(
+    rows: Sequence[Sequence[Mapping[str, Any]]], column: str
+) -> tuple[np.ndarray, ...]:
+    """The values of ``column`` of the samples all four arms ran ok with a finite value.
+
+    Args:
+        rows: The table rows of A and B in the later variant, then of A and B in the earlier.
+        column: The metric column.
+
+    Returns:
+        (a, b, c, d), each shape (n,), in increasing sample order.
+    """
+    usable = [_usable(arm, column) for arm in rows]
+    samples = sorted(set.intersection(*(set(u) for u in usable)))
+    return tuple(np.array([u[i] for i in samples]) for u in usable)
+
+
+def compare_interaction(
+    a: np.ndarray,
+    b: np.ndarray,
+    c: np.ndarray,
+    d: np.ndarray,
+    seed: Sequence[int] = (0,),
+    resamples: int = RESAMPLES,
+) -> InteractionComparison:
+    """The interaction (a − b) − (c − d) of paired samples (each shape (n,), n >= MIN_PAIRS).
+
+    Args:
+        a: A in the later variant, shape (n,).
+        b: B in the later variant, shape (n,).
+        c: A in the earlier variant, shape (n,).
+        d: B in the earlier variant, shape (n,).
+        seed: Entropy of the bootstrap's Generator.
+        resamples: Bootstrap resamples.
+
+    Raises:
+        ValueError: fewer than MIN_PAIRS samples, or shapes that differ.
+    """
+    arrays = [np.asarray(x, dtype=float) for x in (a, b, c, d)]
+    if len({x.shape for x in arrays}) != 1 or arrays[0].ndim != 1 or arrays[0].size < MIN_PAIRS:
+        shapes = [x.shape for x in arrays]
+        raise ValueError(
+            f"expected four arrays of the same shape (n >= {MIN_PAIRS},), got {shapes}"
+        )
+    later, earlier = arrays[0] - arrays[1], arrays[2] - arrays[3]
+    difference = later - earlier
+    ci = _interval((difference,), np.median, seed, resamples)
+    p_value = 1.0 if not np.any(difference) else float(stats.wilcoxon(difference).pvalue)
+    return InteractionComparison(
+        difference.size, float(np.median(difference)), ci, p_value,
+        float(np.median(later)), float(np.median(earlier)),
+    )  # fmt: skip
+
+
 def median_interval(
     values: np.ndarray, seed: Sequence[int] = (0,), resamples: int = RESAMPLES
 ) -> tuple[float, float, float]:
@@ -218,8 +299,9 @@ def _arm_summary(
                 "ci": _interval_json((low, high)),
             }
     return {
-        "scenario": arm.scenario, "controller": arm.controller, "point": arm.point,
-        "label": arm.label, "runs": len(rows), **counts, "metrics": summaries,
+        "scenario": arm.scenario, "variant": arm.variant, "controller": arm.controller,
+        "point": arm.point, "label": arm.label, "runs": len(rows), **counts,
+        "metrics": summaries,
     }  # fmt: skip
 
 
@@ -230,8 +312,11 @@ def campaign_statistics(
     metrics: Sequence[tuple[str, str, str]],
     seed: int,
     resamples: int = RESAMPLES,
+    interactions: Sequence[Interaction] = (),
 ) -> dict[str, Any]:
-    """Every arm's counts and medians and every pair's comparisons, Holm-corrected, as JSON data.
+    """Every arm's counts and medians, every pair's comparison and every interaction, as JSON.
+
+    The comparisons and the interactions are one Holm family.
 
     Args:
         rows: The campaign's table rows.
@@ -240,12 +325,15 @@ def campaign_statistics(
         metrics: (column, metric, joint) of every metric column, table order.
         seed: The campaign seed (every bootstrap is seeded from it and the test's index).
         resamples: Bootstrap resamples per interval.
+        interactions: The interactions of a campaign with variants.
 
     Returns:
         ``{"rule", "confidence", "alpha", "resamples", "tests", "arms": [...],
-        "comparisons": [...]}``; each comparison has scenario, kind, a, b, metric, joint,
-        column, n, median_difference, ci, p_value, p_holm, significant, win_rate,
-        reduced_by, reduced_by_ci. NaN is written as None.
+        "comparisons": [...], "interactions": [...]}``; each comparison has scenario, kind,
+        a, b, metric, joint, column, n, median_difference, ci, p_value, p_holm, significant,
+        win_rate, reduced_by, reduced_by_ci; each interaction scenario, a, b (labels without
+        the variant), variant, reference, metric, joint, column, n, median_difference, ci,
+        median_variant, median_reference, p_value, p_holm, significant. NaN is written as None.
     """
     by_arm = {arm: [row for row in rows if arm.holds(row)] for arm in arms}
     arm_out = [
@@ -267,52 +355,72 @@ def campaign_statistics(
                 "win_rate": result.win_rate, "reduced_by": _finite(result.reduced_by),
                 "reduced_by_ci": _interval_json(result.reduced_by_ci),
             })  # fmt: skip
-    adjusted = holm([c["p_value"] for c in comparisons]) if comparisons else np.array([])
-    for comparison, p_holm in zip(comparisons, adjusted, strict=True):
-        comparison["p_holm"] = float(p_holm)
-        comparison["significant"] = bool(p_holm < ALPHA)
+    changes: list[dict[str, Any]] = []
+    for interaction in interactions:
+        pair, reference = interaction
+        four = [by_arm[arm] for arm in (pair.a, pair.b, reference.a, reference.b)]
+        for column, metric, joint in metrics:
+            values = interaction_values(four, column)
+            if values[0].size < MIN_PAIRS:
+                continue
+            result = compare_interaction(*values, (seed, 3, len(changes)), resamples)
+            changes.append({
+                "scenario": pair.a.scenario, "a": pair.a.plain, "b": pair.b.plain,
+                "variant": pair.a.variant, "reference": reference.a.variant, "metric": metric,
+                "joint": joint, "column": column, "n": result.n,
+                "median_difference": result.median_difference, "ci": _interval_json(result.ci),
+                "median_variant": result.median_variant,
+                "median_reference": result.median_reference, "p_value": result.p_value,
+            })  # fmt: skip
+    family = [*comparisons, *changes]
+    adjusted = holm([c["p_value"] for c in family]) if family else np.array([])
+    for entry, p_holm in zip(family, adjusted, strict=True):
+        entry["p_holm"] = float(p_holm)
+        entry["significant"] = bool(p_holm < ALPHA)
     return {
         "rule": RULE,
         "confidence": CONFIDENCE,
         "alpha": ALPHA,
         "resamples": resamples,
-        "tests": len(comparisons),
+        "tests": len(family),
         "arms": arm_out,
         "comparisons": comparisons,
+        "interactions": changes,
     }
 
 
 def rank_correlations(
     rows: Sequence[Mapping[str, Any]],
-    groups: Sequence[tuple[str, str]],
+    groups: Sequence[tuple[str, str, str | None]],
     points: Mapping[int, Mapping[str, float]],
     metrics: Sequence[tuple[str, str, str]],
 ) -> list[dict[str, Any]]:
     """Spearman's rank correlation of every metric with every swept value over the LHS runs.
 
-    The runs of one (scenario, controller) group at the Latin-hypercube points, every sample
-    that ran ok with a finite metric, give pairs (swept value, metric); ρ_s and its two-sided
-    p-value are ``scipy.stats.spearmanr``'s, Holm-corrected across this family (every group ×
-    key × metric × joint with at least three runs and neither side constant).
+    The runs of one (scenario, controller, variant) group at the Latin-hypercube points, every
+    sample that ran ok with a finite metric, give pairs (swept value, metric); ρ_s and its
+    two-sided p-value are ``scipy.stats.spearmanr``'s, Holm-corrected across this family
+    (every group × key × metric × joint with at least three runs and neither side constant).
 
     Args:
         rows: The campaign's table rows.
-        groups: (scenario, controller label) of every swept controller.
+        groups: (scenario, controller label, variant or None) of every swept controller.
         points: Latin-hypercube point index → its values (key → value).
         metrics: (column, metric, joint) of every metric column.
 
     Returns:
-        One entry per test: scenario, controller, key, metric, joint, column, n, rho,
+        One entry per test: scenario, controller, variant, key, metric, joint, column, n, rho,
         p_value, p_holm, significant.
     """
     keys = list(dict.fromkeys(key for values in points.values() for key in values))
     out: list[dict[str, Any]] = []
-    for scenario, controller in groups:
+    for scenario, controller, variant in groups:
         runs = [
             row
             for row in rows
             if row.get("scenario") == scenario
             and row.get("controller") == controller
+            and row.get("variant") == variant
             and row.get("sweep_point") in points
             and row.get("status") == "ok"
         ]
@@ -330,7 +438,7 @@ def rank_correlations(
                     continue
                 result = stats.spearmanr(x, y)
                 out.append({
-                    "scenario": scenario, "controller": controller, "key": key,
+                    "scenario": scenario, "controller": controller, "variant": variant, "key": key,
                     "metric": metric, "joint": joint, "column": column, "n": len(pairs),
                     "rho": float(result.statistic), "p_value": float(result.pvalue),
                 })  # fmt: skip
