@@ -77,3 +77,38 @@ def test_keys_for_every_joint_or_link_stand_for_their_per_name_keys():
     assert targets(scenario, "hydro.cd_axial")[1] == "hydro.upper_arm.cd_axial"
     for key in ("actuator.model", "actuator.neck.deadband", "sensor.noise", "hydro.forearm.volume"):
         assert targets(scenario, key) is None
+
+
+def test_a_vehicle_metric_is_one_column_and_the_thrusters_lists_are_left_out():
+    metrics = {"joints": ["neck", "wrist"], "mate_deg": [1.0, 2.0],
+               "vehicle_position_error_rms_m": 0.01, "vehicle_attitude_error_max_deg": 2.5,
+               "thruster_energy_j": 40.0, "thrust_rms_n": [1.0, 2.0],
+               "thruster_saturation_fraction": [0.0, 0.1]}  # fmt: skip
+    assert metric_columns(metrics) == {
+        "mate_neck": 1.0, "mate_wrist": 2.0, "vehicle_position_error_rms": 0.01,
+        "vehicle_attitude_error_max": 2.5, "thruster_energy": 40.0,
+    }  # fmt: skip
+
+
+DP = ('base.vehicle="uvic1"', 'base.kind="dp"', "simulation.seed=2")
+
+
+def test_a_floating_run_carries_the_vehicle_and_its_group_of_h():
+    row = evaluate_run(RunTask(RunRequest("paper_step1", DP, 1.0, "pid"))).row
+    assert row["status"] == "ok" and row["vehicle_position_error_rms"] > 0.0
+    for joint in ("neck", "shoulder", "elbow", "wrist"):
+        assert 0.0 < row[f"H_vehicle_share_{joint}"] < 1.0
+        assert row[f"H_vehicle_rms_{joint}"] > 0.0
+    fixed = evaluate_run(RunTask(RunRequest("paper_step1", BASE, 1.0, "pid"))).row
+    assert not [c for c in fixed if c.startswith(("H_vehicle", "vehicle_"))]
+
+
+def test_a_campaign_hands_the_dp_the_nominal_plant():
+    """A 2 % heavier drawn hull: the DP that knows the nominal plant meets it with its
+    integral alone, the one that knows the drawn plant with its restoring model at once."""
+    drawn = (*DP, "vehicle.mass_scale=1.02")
+    nominal = simulate_run(RunRequest("dp_station", drawn, 0.5, "pid", None, DP))
+    knowing = simulate_run(RunRequest("dp_station", drawn, 0.5, "pid", None, None))
+    unperturbed = simulate_run(RunRequest("dp_station", DP, 0.5, "pid", None, DP))
+    assert (nominal.dp_wrench[0] == unperturbed.dp_wrench[0]).all()
+    assert knowing.dp_wrench[0][2] - nominal.dp_wrench[0][2] > 40.0  # (s − 1) m g = 43.8 N

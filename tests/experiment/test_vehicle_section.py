@@ -10,6 +10,9 @@ from uvms_dyn.errors import ScenarioError
 from uvms_dyn.experiment.build import build_plant
 from uvms_dyn.experiment.loop import simulate
 from uvms_dyn.experiment.scenario import Scenario, load_scenario, with_duration
+from uvms_dyn.experiment.schema import describe, keys
+from uvms_dyn.experiment.vehicle_section import OneThrusterSection, VehicleSection
+from uvms_dyn.plant.vehicle import THRUSTER_CHANGES, VEHICLE_CHANGES
 
 CHANGES = [
     "vehicle.mass_scale=1.02", "vehicle.added_mass_scale=0.8",
@@ -109,3 +112,12 @@ def test_a_bad_vehicle_or_thruster_key_is_one_line(scenario, override, message):
         load_scenario(scenario, overrides)
     assert "\n" not in str(error.value)
     assert str(error.value).startswith(str(load_scenario(scenario).path))
+
+
+def test_every_vehicle_and_thruster_change_is_a_key_and_documented():
+    """A new change of override_vehicle or override_thruster needs its key (this test says so)."""
+    assert [name for name, _ in keys(VehicleSection)] == list(VEHICLE_CHANGES)
+    assert [name for name, _ in keys(OneThrusterSection)] == list(THRUSTER_CHANGES)
+    documented = {row.key for row in describe(Scenario)}
+    assert {f"vehicle.{name}" for name in VEHICLE_CHANGES} <= documented
+    assert {f"thruster.{name}" for name in THRUSTER_CHANGES} | {"thruster.*"} <= documented
