@@ -88,8 +88,8 @@ def _parts(metric: str, joints: Sequence[str]) -> Sequence[str]:
 
 def _answer(
     claim: Claim,
-    found: Mapping[tuple[str | None, ...], Mapping[str, Any]],
-    prefix: tuple[str | None, ...],
+    found: Mapping[tuple[Any, ...], Mapping[str, Any]],
+    prefix: tuple[Any, ...],
     joints: Sequence[str],
     judge: Any,
     names: Sequence[str],
@@ -147,6 +147,7 @@ def evaluate_claims(
     points = points or {}
     out = []
     for claim in claims:
+        cases: list[tuple[str | None, str, str, str | None, str | None, str | None]]
         if claim.kind == "variants":
             cases = [(c, c, c, claim.lower, claim.than, None) for c in controllers]
         else:

@@ -363,14 +363,15 @@ def campaign_statistics(
             values = interaction_values(four, column)
             if values[0].size < MIN_PAIRS:
                 continue
-            result = compare_interaction(*values, (seed, 3, len(changes)), resamples)
+            a, b, c, d = values
+            moved = compare_interaction(a, b, c, d, (seed, 3, len(changes)), resamples)
             changes.append({
                 "scenario": pair.a.scenario, "a": pair.a.plain, "b": pair.b.plain,
                 "variant": pair.a.variant, "reference": reference.a.variant, "metric": metric,
-                "joint": joint, "column": column, "n": result.n,
-                "median_difference": result.median_difference, "ci": _interval_json(result.ci),
-                "median_variant": result.median_variant,
-                "median_reference": result.median_reference, "p_value": result.p_value,
+                "joint": joint, "column": column, "n": moved.n,
+                "median_difference": moved.median_difference, "ci": _interval_json(moved.ci),
+                "median_variant": moved.median_variant,
+                "median_reference": moved.median_reference, "p_value": moved.p_value,
             })  # fmt: skip
     family = [*comparisons, *changes]
     adjusted = holm([c["p_value"] for c in family]) if family else np.array([])
