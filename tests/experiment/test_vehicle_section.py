@@ -96,7 +96,7 @@ def test_the_dp_knows_the_oracle_plant_not_the_drawn_vehicle():
         ("dp_station", "thruster.sway_aft.f_min=2.0",
          r"'thruster.sway_aft.f_min' = 2.0: thruster 'sway_aft': f_min=2 N, expected <= 0"),
         ("dp_station", "thruster.f_max=0.0",  # with f_min = 0 below: no thrust either way
-         r"'thruster.f_max' = 0.0: thruster 'surge_port': f_min = 0 N and f_max = 0 N, "
+         r"'thruster.f_min' = 0.0: thruster 'surge_port': f_min=0 N >= f_max=0 N, "
          r"expected f_min < f_max"),
         ("dp_station", "thruster.beta=1.0",
          r"'thruster.beta' = 1.0: thruster 'surge_port': beta=1.0 belongs to another model"),

@@ -205,7 +205,7 @@ class ThrusterSection(OneThrusterSection):
         return float(self.overrides_for(name).get(param, getattr(declared, param)))
 
     def check(self, table: Table, context: Context) -> None:
-        """A vehicle to change; every thruster's resolved parameters valid, f_min < f_max."""
+        """A vehicle to change; every thruster's resolved parameters valid (f_min < f_max too)."""
         every = set_values(self)
         _needs_vehicle(table, context, every)
         vehicle = context["base"].model
@@ -218,14 +218,7 @@ class ThrusterSection(OneThrusterSection):
                 return table.key(f"{name}.{param}" if mine else param)
 
             try:
-                changed = override_thruster(thruster, changes)
+                override_thruster(thruster, changes)
             except InputError as exc:
                 named = [name for name in changes if f"{name}=" in str(exc)] or list(changes)
                 raise table.error(key(named[0]), changes[named[0]], str(exc)) from None
-            if changes and not changed.f_min < changed.f_max:
-                param = "f_max" if "f_max" in changes else "f_min"
-                raise table.error(
-                    key(param), changes[param],
-                    f"thruster {thruster.name!r}: f_min = {changed.f_min:g} N and f_max = "
-                    f"{changed.f_max:g} N, expected f_min < f_max",
-                )  # fmt: skip
