@@ -144,11 +144,15 @@ def test_bad_calibration_files_are_named(tmp_path, change, message):
 def test_the_shipped_calibration_file_is_valid():
     from uvms_dyn.calibrate.ship import CALIBRATION_DIR
 
-    config = load_config(CALIBRATION_DIR / "pool.toml")
-    assert config.optimizer.restarts >= 5
-    assert [p.name for p in config.departure] == ["lambda1_scale", "lambda2_scale"]
-    assert len(config.joint_parameters) <= 4
-    assert json.dumps(config.start_reading())
+    for name in ("pool.toml", "pool_sine.toml"):
+        config = load_config(CALIBRATION_DIR / name)
+        assert config.optimizer.restarts >= 4
+        assert [p.name for p in config.departure] == ["lambda1_scale", "lambda2_scale"]
+        assert json.dumps(config.start_reading())
+    joint = load_config(CALIBRATION_DIR / "pool.toml")
+    assert joint.tables == ("table2", "table3", "table4", "table5")
+    assert len(joint.structures) >= 2
+    assert load_config(CALIBRATION_DIR / "pool_sine.toml").tables == ("table4", "table5")
 
 
 def test_a_candidates_actuator_values_override_the_scenarios_per_joint():

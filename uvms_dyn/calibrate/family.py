@@ -21,7 +21,7 @@ from uvms_control import preset_params
 
 from uvms_dyn import assets
 from uvms_dyn.calibrate.config import SCALED_GAINS, CalibrationConfig, Parameter, plant_step
-from uvms_dyn.calibrate.evaluation import Candidate
+from uvms_dyn.calibrate.evaluation import Candidate, JointValues
 from uvms_dyn.errors import CalibrationError
 from uvms_dyn.experiment.scenario import load_scenario
 
@@ -34,7 +34,8 @@ class Setting:
     """One point of the family in physical values.
 
     Attributes:
-        joints: Per controlled joint, fitted actuator field → value.
+        joints: Per controlled joint, fitted parameter → value (an actuator field, or a
+            per-joint scenario key's parameter such as the joint's rate noise).
         shared: Shared parameter name → value (the sensor).
         scales: Departure scale name → factor on the printed gain (empty: the literal gains).
         reading: Reading option → choice (``control_period`` [s] and the law's options).
@@ -93,6 +94,7 @@ class Family:
         )
         scenario = load_scenario(config.scenario, list(self.base))
         self.joints = tuple(scenario.arm.controlled)
+        self.kinds: dict[str, str] = {config.scenario: scenario.kind}
         for parameter in config.joint_parameters:
             if len(parameter.low) not in (1, len(self.joints)):
                 raise CalibrationError(
@@ -173,12 +175,15 @@ class Family:
             extra: More ``key=value`` scenario overrides, applied last.
         """
         controller = controller or self.config.controller
+        scenario = scenario or self.config.scenario
+        if scenario not in self.kinds:
+            self.kinds[scenario] = load_scenario(scenario, list(self.base)).kind
         return Candidate(
-            scenario=scenario or self.config.scenario,
+            scenario=scenario,
             overrides=(
                 *self.base,
                 f"controllers.names={json.dumps([controller])}",
-                *scenario_overrides(setting, self.config),
+                *scenario_overrides(setting, self.config, self.kinds[scenario]),
                 *(
                     f"controllers.options.{controller}.{key}={json.dumps(value)}"
                     for key, value in controller_overrides(setting, controller, self.config).items()
@@ -187,17 +192,41 @@ class Family:
             ),
             controller=controller,
             preset=self.config.preset,
-            actuators=tuple(
-                (joint, tuple(sorted({**self.config.fixed, **values}.items())))
-                for joint, values in setting.joints.items()
-            ),
+            actuators=actuator_values(setting, self.config),
         )
 
 
-def scenario_overrides(setting: Setting, config: CalibrationConfig) -> list[str]:
-    """The sensor and Ts of a setting as scenario overrides (``key=value``)."""
+def actuator_values(setting: Setting, config: CalibrationConfig) -> JointValues:
+    """Per joint, the fixed and fitted actuator fields (not the per-joint scenario keys)."""
+    keyed = {p.name for p in config.joint_parameters if p.key}
+    return tuple(
+        (joint, tuple(sorted(
+            {**config.fixed, **{k: v for k, v in values.items() if k not in keyed}}.items()
+        )))
+        for joint, values in setting.joints.items()
+    )  # fmt: skip
+
+
+def scenario_overrides(setting: Setting, config: CalibrationConfig, kind: str) -> list[str]:
+    """The sensor, Ts and step smoothing of a setting as overrides (``key=value``); a
+    per-joint key's value is the list over the controlled joints.
+
+    Args:
+        setting: The setting.
+        config: Its calibration file.
+        kind: The scenario's kind: a ``reference.*`` key is set on ``step`` scenarios only.
+    """
     keys = {p.name: p.key for p in config.shared_parameters}
-    out = [f"{keys[name]}={json.dumps(value)}" for name, value in setting.shared.items()]
+    out = [
+        f"{keys[name]}={json.dumps(value)}"
+        for name, value in setting.shared.items()
+        if kind == "step" or not keys[name].startswith("reference.")
+    ]
+    out += [
+        f"{p.key}={json.dumps([setting.joints[joint][p.name] for joint in setting.joints])}"
+        for p in config.joint_parameters
+        if p.key and (kind == "step" or not p.key.startswith("reference."))
+    ]
     period = setting.reading.get("control_period")
     if period is not None:
         out += [

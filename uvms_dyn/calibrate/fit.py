@@ -23,7 +23,7 @@ import numpy as np
 
 from uvms_dyn.calibrate.config import CalibrationConfig
 from uvms_dyn.calibrate.family import SHARED, Family, Setting
-from uvms_dyn.calibrate.objective import Target, joint_objectives
+from uvms_dyn.calibrate.objective import Target, joint_objectives, merge_rows, scenarios_of
 from uvms_dyn.calibrate.runner import Runner
 from uvms_dyn.calibrate.search import BlockSearch
 
@@ -39,9 +39,9 @@ class Evaluated:
 
     Attributes:
         setting: The setting.
-        row: Its stored row.
+        row: Its row: the stored rows of its runs merged (:func:`.objective.merge_rows`).
         objectives: Σ r² per joint, shape (n,).
-        key: The candidate's key in the store.
+        key: Its runs' keys in the store, joined by ``+`` (the fitted scenario's first).
     """
 
     setting: Setting
@@ -104,13 +104,21 @@ def evaluate_settings(
     targets: Sequence[Target],
     stage: str,
 ) -> list[Evaluated]:
-    """Run (or read) the fitted scenario at each setting, with its objectives."""
-    candidates = [family.candidate(s) for s in settings]
-    rows = runner.rows(candidates, stage)
-    return [
-        Evaluated(s, row, joint_objectives(row, targets, family.joints), c.key())
-        for s, row, c in zip(settings, rows, candidates, strict=True)
-    ]
+    """Run (or read) every scenario the targets read at each setting, with its objectives.
+
+    The runs of all the settings go to the engine as one batch.
+    """
+    scenarios = scenarios_of(targets)
+    candidates = [[family.candidate(s, scenario=name or None) for name in scenarios]
+                  for s in settings]  # fmt: skip
+    rows = runner.rows([c for runs in candidates for c in runs], stage)
+    out = []
+    for i, setting in enumerate(settings):
+        own = rows[i * len(scenarios) : (i + 1) * len(scenarios)]
+        row = merge_rows(dict(zip(scenarios, own, strict=True)))
+        key = "+".join(c.key() for c in candidates[i])
+        out.append(Evaluated(setting, row, joint_objectives(row, targets, family.joints), key))
+    return out
 
 
 def restart(

@@ -1,6 +1,12 @@
 """The objective: log-ratio residuals of our metrics against the paper's published numbers.
 
-Per fitted number (a metric of one joint), r = ln(ours/paper). A number the run cannot give
+A fitted number is a metric of one joint in one of the paper's tables, read from the run of
+the scenario that reproduces the table: Tables 4 and 5 from the fitted (sinusoid) scenario,
+Tables 2 and 3 from the step scenarios of :data:`STEP_TARGETS`. One evaluation of a setting
+runs each of these scenarios once; :func:`merge_rows` joins their rows into one, the fitted
+scenario's columns as they are and another scenario's under ``<scenario>/``.
+
+Per fitted number, r = ln(ours/paper). A number the run cannot give
 (a diverged or failed run, a NaN metric such as a dwell without reversals) and a
 non-positive one count as a factor :data:`PENALTY_RATIO` off, so |r| <= ln 100. The
 objective of a joint is Σ r² over its fitted metrics, the run's objective the sum over
@@ -34,6 +40,9 @@ class Target:
         column: Our row column stem (``mate``; the columns are ``<column>_<joint>``).
         title: For tables.
         unit: Its unit.
+        scenario: The scenario whose run gives it: "" for the fitted scenario, else a
+            shipped step scenario (its columns are ``<scenario>/<column>_<joint>`` of a merged
+            row).
     """
 
     table: str
@@ -41,6 +50,7 @@ class Target:
     column: str
     title: str
     unit: str
+    scenario: str = ""
 
     def paper(self, joints: Sequence[str], side: str = "proposed") -> np.ndarray:
         """The paper's values of ``joints`` (``proposed`` or ``comparison``), shape (n,).
@@ -57,7 +67,18 @@ class Target:
         return np.array([published[names.index(joint)] for joint in joints], dtype=float)
 
 
-def fitted_targets(lag_metric: str) -> tuple[Target, ...]:
+STEP_TARGETS = {
+    "table2": "paper_step1",
+    "table3": "paper_step2",
+}
+"""The step tables and the scenarios that reproduce them."""
+SINE_TABLES = ("table4", "table5")
+"""The tables of the fitted (sinusoid) scenario."""
+TABLES = ("table2", "table3", *SINE_TABLES)
+"""Every table of the proposed method a calibration may fit."""
+
+
+def sine_targets(lag_metric: str) -> tuple[Target, ...]:
     """Table 4 (MATE, SDE, lag read by ``lag_metric``) and Table 5 (SD, SDDCV)."""
     return (
         Target("table4", "mate", "mate", "MATE", "deg"),
@@ -68,28 +89,59 @@ def fitted_targets(lag_metric: str) -> tuple[Target, ...]:
     )
 
 
-STEP_TARGETS = {
-    "table2": "paper_step1",
-    "table3": "paper_step2",
-}
-"""The held-out step tables and the scenarios that reproduce them."""
+def step_targets(table: str, steady_metric: str = "steady_state_error_deg") -> tuple[Target, ...]:
+    """Overshoot and steady-state error of a step table, from its scenario's run.
 
-
-def step_targets(table: str) -> tuple[Target, ...]:
-    """Overshoot and steady-state error of a step table (held out)."""
+    Args:
+        table: ``table2`` or ``table3``.
+        steady_metric: The run-metrics key that reads the paper's "steady state error"
+            (``steady_state_error_deg``, the mean |η_f − η| over the window, or
+            ``steady_state_offset_deg``, |η_f − mean η|).
+    """
+    scenario = STEP_TARGETS[table]
     return (
-        Target(table, "overshoot", "overshoot", "overshoot", "deg"),
-        Target(table, "steady_state_error", "steady_state_error", "steady-state error", "deg"),
-    )
+        Target(table, "overshoot", "overshoot", "overshoot", "deg", scenario),
+        Target(table, "steady_state_error", metric_name(steady_metric), "steady-state error",
+               "deg", scenario),
+    )  # fmt: skip
+
+
+def fitted_targets(
+    lag_metric: str,
+    tables: Sequence[str] = SINE_TABLES,
+    steady_metric: str = "steady_state_error_deg",
+) -> tuple[Target, ...]:
+    """The targets of ``tables`` (in :data:`TABLES` order), each read from its scenario."""
+    out: list[Target] = []
+    for table in TABLES:
+        if table in tables and table in STEP_TARGETS:
+            out += step_targets(table, steady_metric)
+    out += [t for t in sine_targets(lag_metric) if t.table in tables]
+    return tuple(out)
+
+
+def scenarios_of(targets: Sequence[Target]) -> tuple[str, ...]:
+    """The scenarios the targets read, the fitted one ("") first, each once."""
+    return tuple(dict.fromkeys(["", *(t.scenario for t in targets)]))
+
+
+def merge_rows(rows: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
+    """One row from each scenario's (scenario → row; "" the fitted one, kept unprefixed)."""
+    merged: dict[str, Any] = {}
+    for scenario, row in rows.items():
+        prefix = f"{scenario}/" if scenario else ""
+        merged.update({f"{prefix}{key}": value for key, value in row.items()})
+    return merged
 
 
 def values(row: Mapping[str, Any] | None, target: Target, joints: Sequence[str]) -> np.ndarray:
-    """Our values of a target per joint from a row (NaN where missing), shape (n,)."""
+    """Our values of a target per joint from a (merged) row (NaN where missing), shape (n,)."""
     out = np.full(len(joints), np.nan)
-    if row is None or row.get("status") != "ok":
+    prefix = f"{target.scenario}/" if target.scenario else ""
+    if row is None or row.get(f"{prefix}status") != "ok":
         return out
     for i, joint in enumerate(joints):
-        value = row.get(f"{target.column}_{joint}")
+        value = row.get(f"{prefix}{target.column}_{joint}")
         out[i] = np.nan if value is None else float(value)
     return out
 

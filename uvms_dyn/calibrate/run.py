@@ -32,11 +32,17 @@ from uvms_dyn import assets
 from uvms_dyn.calibrate import identifiability, report, ship
 from uvms_dyn.calibrate.config import CalibrationConfig, load_config
 from uvms_dyn.calibrate.evaluation import Candidate, evaluate
-from uvms_dyn.calibrate.family import Family, controller_overrides, scenario_overrides
+from uvms_dyn.calibrate.family import (
+    Family,
+    actuator_values,
+    controller_overrides,
+    scenario_overrides,
+)
 from uvms_dyn.calibrate.fit import fit
 from uvms_dyn.calibrate.objective import fitted_targets, residuals
 from uvms_dyn.calibrate.runner import Runner
 from uvms_dyn.calibrate.screening import screen
+from uvms_dyn.calibrate.structures import screen_structures
 from uvms_dyn.calibrate.validation import validate
 from uvms_dyn.campaign.engine import Evaluation, dask_client
 from uvms_dyn.campaign.store import ResultStore, _write_atomic
@@ -134,7 +140,7 @@ def run_calibration(
     result["provenance"] = {**origin, "jobs": workers}
     result["timing"] = _sessions(directory, result)
     result["command"] = canonical_command(config, workers)
-    stored = stored_result(result, config, urdf)
+    stored = stored_result(result, config.with_structure(result["structure"]), urdf)
     result["stored"] = stored
     _write_atomic(directory / RESULT, json.dumps(result, indent=2, sort_keys=True) + "\n")
     text = report.report_markdown(result)
@@ -154,8 +160,13 @@ def _stages(
     screening = screen(config, literal, runner)
     screening_runs = runner.evaluations
     departure = screening.departure_needed and bool(config.departure)
+    structures = None
+    if config.structures:
+        structures = screen_structures(config, departure, runner, urdf, vehicle)
+        config = config.with_structure(structures.chosen)
+    structure_runs = runner.evaluations - screening_runs
     family = Family(config, departure=departure, urdf=urdf, vehicle=vehicle)
-    targets = fitted_targets(config.lag_metric)
+    targets = fitted_targets(config.lag_metric, config.tables, config.steady_metric)
     fitted = fit(config, family, runner, targets)
     best = fitted.best
     if best is None:  # fit() always sets it; this keeps the type checker and readers honest
@@ -163,13 +174,15 @@ def _stages(
     runner.status("profiles", best.objective)
     profiles = identifiability.profiles(best, family, runner, targets, config.profile_points)
     runner.status("held-out", best.objective)
-    validation = validate(best.setting, best.row, family, runner)
+    validation = validate(best.setting, best.row, family, runner, targets)
     return {
         "name": config.name,
         "config": str(config.path),
         "joints": list(family.joints),
         "departure": departure,
         "screening": screening.summary(family.joints),
+        "structures": None if structures is None else structures.summary(literal.config),
+        "structure": config.structure,
         "best": {
             "setting": best.setting.as_dict(),
             "objective": best.objective,
@@ -193,6 +206,7 @@ def _stages(
         "validation": validation,
         "evaluations": {
             "screening": screening_runs,
+            "structures": structure_runs,
             "fit": fitted.evaluations,
             "total": runner.evaluations,
             "simulated": runner.simulated,
@@ -205,6 +219,8 @@ def _stages(
             "joint_parameters": [p.name for p in config.joint_parameters],
             "shared_parameters": [p.name for p in family.shared_parameters],
             "fixed": dict(config.fixed),
+            "tables": list(config.tables),
+            "steady_metric": config.steady_metric,
             "reading": {k: list(v) for k, v in config.reading.items()},
         },
     }
@@ -253,7 +269,7 @@ def stored_result(result: dict[str, Any], config: CalibrationConfig, urdf: Path)
     setting = Setting.from_dict(result["best"]["setting"])
     controllers = [config.controller] + ([config.comparison] if config.comparison else [])
     keys = {}
-    for override in scenario_overrides(setting, config):
+    for override in scenario_overrides(setting, config, "step"):
         key, _, value = override.partition("=")
         keys[key] = json.loads(value)
     try:
@@ -280,10 +296,7 @@ def stored_result(result: dict[str, Any], config: CalibrationConfig, urdf: Path)
         },
         "departure": result["departure"],
         "base_arm": base,
-        "actuators": {
-            joint: dict(sorted({**config.fixed, **values}.items()))
-            for joint, values in setting.joints.items()
-        },
+        "actuators": {joint: dict(values) for joint, values in actuator_values(setting, config)},
         "scenario_keys": keys,
         "preset": config.preset,
         "presets": {c: controller_overrides(setting, c, config) for c in controllers},

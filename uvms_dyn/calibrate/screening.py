@@ -90,24 +90,38 @@ class ScreeningResult:
         }
 
 
-def draw_settings(config: CalibrationConfig, family: Family) -> list[Setting]:
-    """The Latin-hypercube settings of the screening (literal gains), seeded by the file."""
+def draw_settings(
+    config: CalibrationConfig,
+    family: Family,
+    samples: int,
+    stream: int = 1,
+    reading: Mapping[str, Any] | None = None,
+) -> list[Setting]:
+    """Latin-hypercube settings over the family, seeded by the file's seed and ``stream``.
+
+    Args:
+        config: The calibration file.
+        family: The family (its blocks are the continuous axes).
+        samples: How many.
+        stream: Second seed word: 1 for this screening, others for other stages.
+        reading: The reading of every setting; None draws each option as an axis too.
+    """
     blocks = family.blocks
-    options: Mapping[str, tuple[Any, ...]] = config.reading
+    options: Mapping[str, tuple[Any, ...]] = config.reading if reading is None else {}
     dimension = sum(blocks.values()) + len(options)
-    sampler = qmc.LatinHypercube(d=dimension, rng=np.random.default_rng([config.seed, 1]))
-    unit = sampler.random(config.screening.samples)
+    sampler = qmc.LatinHypercube(d=dimension, rng=np.random.default_rng([config.seed, stream]))
+    unit = sampler.random(samples)
     settings = []
     for row in unit:
         point, offset = {}, 0
         for name, size in blocks.items():
             point[name] = row[offset : offset + size]
             offset += size
-        reading = {}
+        drawn = dict(reading or {})
         for name, choices in options.items():
-            reading[name] = choices[min(int(row[offset] * len(choices)), len(choices) - 1)]
+            drawn[name] = choices[min(int(row[offset] * len(choices)), len(choices) - 1)]
             offset += 1
-        settings.append(family.setting(point, reading))
+        settings.append(family.setting(point, drawn))
     return settings
 
 
@@ -115,7 +129,7 @@ def screen(config: CalibrationConfig, family: Family, runner: Runner) -> Screeni
     """Run the screening (``family`` without the departure: the literal gains)."""
     duration = load_scenario(config.scenario).simulation.duration
     extra = (f"simulation.saturation_time={duration + 1.0}",)
-    settings = draw_settings(config, family)
+    settings = draw_settings(config, family, config.screening.samples)
     runner.status("screening")
     rows = runner.rows([family.candidate(s, extra=extra) for s in settings], "screening")
     joints = family.joints

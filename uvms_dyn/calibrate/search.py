@@ -13,6 +13,7 @@ search is deterministic given the objectives it is told.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 
 import cma
@@ -45,6 +46,8 @@ class BlockSearch:
                 "verbose": -9,
                 "tolx": 1e-4,
             }
+            if len(mean) == 1:  # pycma 4.x fails capping a 1-D strategy's std at 1/3 of the
+                options["maxstd"] = math.inf  # bound range (maxstd_boundrange): no cap there
             self.strategies[name] = cma.CMAEvolutionStrategy(
                 np.clip(np.asarray(mean, dtype=float), 0.0, 1.0).tolist(), sigma0, options
             )

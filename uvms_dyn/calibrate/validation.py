@@ -1,16 +1,18 @@
 """The fit and held-out tables: ours beside the paper's, as ratios, at the fitted setting.
 
-* **Fit**: the fitted numbers (Table 4 MATE, SDE, lag; Table 5 SD, SDDCV of the proposed
-  method) of the best run; a number is "within" when ours/paper ∈ [0.7, 1.3].
-* **Held out** (never in the objective): Tables 2 and 3 (overshoot, steady-state error of
-  both step sets) of the proposed method, "within" when the ratio ∈ [0.5, 2]; and the
-  comparison method (the reconstructed [17] with the same reading) on every table beside
-  the paper's [17] column.
+* **Fit**: the fitted numbers of the proposed method (the file's ``fit.tables``: Table 4
+  MATE, SDE, lag and Table 5 SD, SDDCV, and Tables 2 and 3, overshoot and steady-state
+  error, when fitted) of the best evaluation; "within" when ours/paper ∈ [0.7, 1.3].
+* **Held out** (never in the objective), "within" when the ratio ∈ [0.5, 2]: the step
+  tables of ``fit.held_out`` that are not fitted, of the proposed method; and the comparison
+  method (the reconstructed [17] with the same reading) on every table beside the paper's
+  [17] column.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -19,7 +21,7 @@ from uvms_dyn.calibrate.family import Family, Setting
 from uvms_dyn.calibrate.objective import (
     STEP_TARGETS,
     Target,
-    fitted_targets,
+    sine_targets,
     step_targets,
     values,
 )
@@ -62,18 +64,30 @@ def table(
 
 
 def validate(
-    setting: Setting, best_row: dict[str, Any], family: Family, runner: Runner
+    setting: Setting,
+    best_row: dict[str, Any],
+    family: Family,
+    runner: Runner,
+    fitted: Sequence[Target],
 ) -> dict[str, Any]:
-    """The fit table of the best run, and the held-out runs and tables at its setting."""
+    """The fit table of the best evaluation, and the held-out runs and tables at its setting.
+
+    Args:
+        setting: The fitted setting.
+        best_row: Its (merged) row.
+        family: The fitted family.
+        runner: The runner.
+        fitted: The fitted targets.
+    """
     config = family.config
     joints = family.joints
-    fitted = fitted_targets(config.lag_metric)
+    sine = sine_targets(config.lag_metric)
     runs = []
     for table_key, scenario in STEP_TARGETS.items():
-        if scenario in config.held_out:
+        if scenario in config.held_out and table_key not in config.tables:
             runs.append((table_key, scenario, config.controller, "proposed"))
     comparison_scenarios = [(None, config.scenario)] + [
-        (k, s) for k, s in STEP_TARGETS.items() if s in config.held_out
+        (k, s) for k, s in STEP_TARGETS.items() if s in config.held_out or k in config.tables
     ]
     if config.comparison:
         runs += [(k, s, config.comparison, "comparison") for k, s in comparison_scenarios]
@@ -84,7 +98,10 @@ def validate(
     for (table_key, scenario, controller, side), row, candidate in zip(
         runs, rows, candidates, strict=True
     ):
-        targets = fitted if table_key is None else step_targets(table_key)
+        targets = (
+            sine if table_key is None
+            else [replace(t, scenario="") for t in step_targets(table_key, config.steady_metric)]
+        )  # fmt: skip
         label = f"{table_key or 'tables 4-5'} ({scenario}, {controller})"
         held[label] = {
             **table(targets, row, joints, HELD_OUT_BAND, side),
@@ -97,4 +114,7 @@ def validate(
     proposed_steps = [v for v in held.values() if v["side"] == "proposed"]
     out["held_out_steps_within"] = sum(v["within"] for v in proposed_steps)
     out["held_out_steps_count"] = sum(v["count"] for v in proposed_steps)
+    comparison = [v for v in held.values() if v["side"] == "comparison"]
+    out["comparison_within"] = sum(v["within"] for v in comparison)
+    out["comparison_count"] = sum(v["count"] for v in comparison)
     return out
