@@ -35,7 +35,7 @@ samples = 2
 samples = 6
 [structures.prefilter]
 description = "the step is smoothed"
-joint_parameters = { smoothing = { key = "reference.smoothing", bounds = [0.2, 6.0], scale = "log" } }
+joint_parameters.smoothing = { key = "reference.smoothing", bounds = [0.2, 6.0], scale = "log" }
 [structures.offset_reading]
 steady_metric = "steady_state_offset_deg"
 [optimizer]
@@ -100,7 +100,8 @@ def test_a_per_joint_key_is_a_list_and_smoothing_reaches_only_step_scenarios(joi
     assert "reference.smoothing" not in sine and "reference.smoothing" in step
     assert len(json.loads(sine["sensor.rate_noise"])) == 4  # one per controlled joint
     assert len(json.loads(step["reference.smoothing"])) == 4
-    assert all("rate_noise" not in dict(values) for _, values in family.candidate(setting).actuators)
+    actuators = family.candidate(setting).actuators
+    assert all("rate_noise" not in dict(values) for _, values in actuators)
 
 
 @pytest.mark.parametrize(

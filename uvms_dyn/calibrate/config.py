@@ -317,8 +317,11 @@ class _Table:
 
 
 def _parameter(table: _Table, name: str, shared: bool) -> Parameter:
-    """One parameter's box; ``key`` must be one of :data:`SHARED_KEYS` (shared) or
-    :data:`JOINT_KEYS` (per joint), and a shared parameter has one pair of bounds."""
+    """One parameter's box.
+
+    Its ``key`` must be one of :data:`SHARED_KEYS` (shared) or :data:`JOINT_KEYS` (per
+    joint), and a shared parameter has one pair of bounds.
+    """
     entry = table.sub(name)
     entry.only(("bounds", "scale", "key", "unit"))
     bounds = entry.data.get("bounds")

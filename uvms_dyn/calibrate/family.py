@@ -208,8 +208,9 @@ def actuator_values(setting: Setting, config: CalibrationConfig) -> JointValues:
 
 
 def scenario_overrides(setting: Setting, config: CalibrationConfig, kind: str) -> list[str]:
-    """The sensor, Ts and step smoothing of a setting as overrides (``key=value``); a
-    per-joint key's value is the list over the controlled joints.
+    """The sensor, Ts and step smoothing of a setting as overrides (``key=value``).
+
+    A per-joint key's value is the list over the controlled joints.
 
     Args:
         setting: The setting.

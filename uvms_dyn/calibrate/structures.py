@@ -81,9 +81,8 @@ def screen_structures(
         start = family.start_units(
             {name: np.full(size, 0.5) for name, size in family.blocks.items()}, applied.start
         )
-        settings = [family.setting(start, reading)] + draw_settings(
-            applied, family, config.structure_samples, STREAM, reading
-        )
+        drawn = draw_settings(applied, family, config.structure_samples, STREAM, reading)
+        settings = [family.setting(start, reading), *drawn]
         runner.status(f"structure {structure.name}")
         evaluated[structure.name] = evaluate_settings(
             settings, family, runner, targets, f"structure-{structure.name}"
