@@ -6,7 +6,8 @@ of documentation:
 
 * :func:`text` — a string, optionally one of a fixed set of names;
 * :func:`number`, :func:`optional_number`, :func:`integer` — one number with a lower bound;
-* :func:`numbers` — one number per controlled joint (a read-only float array);
+* :func:`numbers` — one number per controlled joint (a read-only float array), optionally
+  with a lower bound and one number standing for every joint;
 * :func:`optional_numbers` — a list of numbers that may be absent (a read-only float array, or
   None);
 * :func:`interval` — a time window ``[start, end]`` (a tuple);
@@ -59,9 +60,12 @@ class Key:
         doc: One line on what the key means.
         unit: Its unit (``s``, ``deg``, ...), or ``""``.
         choices: The valid names of a ``text`` key.
-        minimum: Lower bound of a number.
+        minimum: Lower bound of a number (of every entry of ``numbers``).
         strict: Whether the bound excludes ``minimum`` itself.
         size: Length of ``numbers``: an integer, or ``size(context)``.
+        scalar: Whether one number may stand for every entry of ``numbers`` (read as that
+            number repeated ``size`` times; written back as one number when every entry is
+            equal).
         what: What a ``names`` key lists (``joint``, ``controller``).
         nonempty: Whether a ``names`` list must hold at least one name.
         sections: The section class of a ``section`` key, or the classes by the value of
@@ -81,6 +85,7 @@ class Key:
     minimum: float | None = None
     strict: bool = True
     size: int | Callable[[Context], int] | None = None
+    scalar: bool = False
     what: str = ""
     nonempty: bool = False
     sections: type[Section] | Mapping[str, type[Section]] | None = None
@@ -139,9 +144,19 @@ def numbers(
     doc: str,
     unit: str = "",
     size: int | Callable[[Context], int] | None = None,
+    minimum: float | None = None,
+    strict: bool = True,
+    scalar: bool = False,
 ) -> Any:
-    """Declare a list-of-numbers key, held as a read-only float array."""
-    return _declare(Key("numbers", default, doc, unit, size=size))
+    """Declare a list-of-numbers key, held as a read-only float array.
+
+    Every entry > ``minimum`` (>= when not ``strict``) when given; with ``scalar`` one
+    number stands for all ``size`` entries.
+    """
+    return _declare(
+        Key("numbers", default, doc, unit, minimum=minimum, strict=strict, size=size,
+            scalar=scalar)
+    )  # fmt: skip
 
 
 def optional_numbers(*, doc: str, unit: str = "", size: int | None = None) -> Any:
@@ -256,6 +271,8 @@ class Section:
                     out[name] = written
             elif key.kind == "section":
                 out[name] = value.to_table()
+            elif key.kind == "numbers" and key.scalar and _uniform(value):
+                out[name] = float(value.flat[0])
             elif key.kind in ("numbers", "optional_numbers", "interval"):
                 out[name] = [float(x) for x in value]
             elif key.kind == "names":
@@ -274,6 +291,11 @@ class Section:
     __hash__ = None  # type: ignore[assignment]
 
 
+def _uniform(value: np.ndarray) -> bool:
+    """Whether an array has entries and all are equal (a ``scalar`` key writes one number)."""
+    return bool(value.size) and bool(np.all(value == value.flat[0]))
+
+
 def _read(table: Table, name: str, key: Key, context: Context, values: dict[str, Any]) -> Any:
     default = key.default(context, values) if callable(key.default) else key.default
     if key.kind == "text":
@@ -286,7 +308,7 @@ def _read(table: Table, name: str, key: Key, context: Context, values: dict[str,
         return table.integer(name, default, int(key.minimum or 0))
     if key.kind in ("numbers", "interval"):
         size = key.size(context) if callable(key.size) else key.size
-        return table.numbers(name, size, default)
+        return table.numbers(name, size, default, key.minimum, key.strict, key.scalar)
     if key.kind == "optional_numbers":
         return table.optional_numbers(name, key.size)  # type: ignore[arg-type]
     if key.kind == "names":

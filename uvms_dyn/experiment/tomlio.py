@@ -112,9 +112,8 @@ class Table:
             or not math.isfinite(value)
         ):
             raise self.error(self.key(name), value, "expected a finite number")
-        if minimum is not None and (value < minimum or (strict and value == minimum)):
-            relation = ">" if strict else ">="
-            raise self.error(self.key(name), value, f"must be {relation} {minimum:g}")
+        if _beyond(value, minimum, strict):
+            raise self.error(self.key(name), value, f"must be {_bound(minimum, strict)}")
         return float(value)
 
     def optional_number(
@@ -133,18 +132,36 @@ class Table:
             raise self.error(self.key(name), value, f"expected an integer >= {minimum}")
         return value
 
-    def numbers(self, name: str, size: int | None, default: Any = REQUIRED) -> list[float]:
-        """A list of finite numbers, of length ``size`` when given."""
+    def numbers(
+        self,
+        name: str,
+        size: int | None,
+        default: Any = REQUIRED,
+        minimum: float | None = None,
+        strict: bool = True,
+        scalar: bool = False,
+    ) -> list[float]:
+        """A list of finite numbers, of length ``size`` when given.
+
+        Every entry > ``minimum`` (>= when not ``strict``) when given; with ``scalar`` (and a
+        ``size``) one number stands for all ``size`` entries and is read as that list.
+        """
         value = self.raw(name, None if default is REQUIRED else default)
         if value is None:
             raise self.error(self.key(name), value, "is required")
-        if not isinstance(value, list) or not all(
-            isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)
-            for x in value
-        ):
-            raise self.error(self.key(name), value, "expected a list of finite numbers")
+        if scalar and size is not None and _finite(value):
+            if _beyond(value, minimum, strict):
+                raise self.error(self.key(name), value, f"must be {_bound(minimum, strict)}")
+            return [float(value)] * size
+        if not isinstance(value, list) or not all(_finite(x) for x in value):
+            expected = "a finite number or a list" if scalar else "a list"
+            raise self.error(self.key(name), value, f"expected {expected} of finite numbers")
         if size is not None and len(value) != size:
-            raise self.error(self.key(name), value, f"expected {size} numbers, got {len(value)}")
+            expected = f"one number or {size} numbers" if scalar else f"{size} numbers"
+            raise self.error(self.key(name), value, f"expected {expected}, got {len(value)}")
+        if any(_beyond(x, minimum, strict) for x in value):
+            message = f"every number must be {_bound(minimum, strict)}"
+            raise self.error(self.key(name), value, message)
         return [float(x) for x in value]
 
     def optional_numbers(self, name: str, size: int | None) -> list[float] | None:
@@ -175,6 +192,21 @@ class Table:
                     f"{self.sources.where(self.key(name))}: unknown key {self.key(name)!r}"
                     f"{hint}; valid keys here: {[self.key(k) for k in self.known]}"
                 )
+
+
+def _finite(value: Any) -> bool:
+    """Whether ``value`` is one finite number (an int or a float, not a bool)."""
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _beyond(value: float, minimum: float | None, strict: bool) -> bool:
+    """Whether ``value`` breaks the bound > ``minimum`` (>= when not ``strict``; None: none)."""
+    return minimum is not None and (value < minimum or (strict and value == minimum))
+
+
+def _bound(minimum: float | None, strict: bool) -> str:
+    """The bound as text: ``> 0``, ``>= 0``."""
+    return f"{'>' if strict else '>='} {minimum:g}"
 
 
 def read_toml(path: Path, error: type[UvmsError] = ScenarioError) -> dict[str, Any]:
