@@ -83,8 +83,10 @@ class LoopConstants(NamedTuple):
         upper: Upper joint limits [rad], shape (nv,).
         margin: Divergence margin beyond the limits [rad].
         saturation_time: Longest continuous saturation of a controlled joint [s].
-        noise: Angle noise standard deviation [deg].
-        rate_noise: Rate noise standard deviation [deg/s].
+        noise: Angle noise standard deviation per controlled joint [deg], shape (n,); on
+            when any entry is above 0.
+        rate_noise: Rate noise standard deviation per controlled joint [deg/s], shape (n,);
+            on when any entry is above 0.
         quantisation: Angle quantisation step [deg] (0: none).
         reference: :data:`STEP`, :data:`SINE` or :data:`TABLE`.
         reference_first: Step: initial angles; sine: amplitude [deg], shape (n,) (table:
@@ -119,8 +121,8 @@ class LoopConstants(NamedTuple):
     upper: np.ndarray
     margin: float
     saturation_time: float
-    noise: float
-    rate_noise: float
+    noise: np.ndarray
+    rate_noise: np.ndarray
     quantisation: float
     reference: int
     reference_first: np.ndarray
@@ -245,6 +247,15 @@ def joint_of(c, i):
 
 
 @njit(cache=True)
+def _any_positive(values):
+    """Whether any entry of ``values`` (shape (n,)) is above 0."""
+    for value in values:
+        if value > 0.0:
+            return True
+    return False
+
+
+@njit(cache=True)
 def measure(c, state, noise, t, m):
     """Phase 1 of a sample at t [s]: check the state, measure, evaluate the reference.
 
@@ -252,7 +263,8 @@ def measure(c, state, noise, t, m):
         c: :class:`LoopConstants`.
         state: :class:`LoopState`.
         noise: This sample's standard normals, shape (k, n): row 0 the angle noise when
-            ``c.noise`` > 0, the next row the rate noise when ``c.rate_noise`` > 0.
+            any entry of ``c.noise`` > 0, the next row the rate noise when any entry of
+            ``c.rate_noise`` > 0 (a joint whose own deviation is 0 ignores its normal).
         t: Sample time t_k = k·period [s] (a table reference reads its row k).
         m: :class:`Measurement`, written.
 
@@ -277,16 +289,17 @@ def measure(c, state, noise, t, m):
     for j in range(nv):
         m.eta[j] = c.signs[j] * np.degrees(y[qs + j]) + c.offsets[j]
         m.eta_dot[j] = c.signs[j] * np.degrees(y[vs + j])
+    rate_row = 1 if _any_positive(c.noise) else 0
     for i in range(c.columns.shape[0]):
         angle = m.eta[c.columns[i]]
-        if c.noise > 0.0:
-            angle = angle + c.noise * noise[0, i]
+        if c.noise[i] > 0.0:
+            angle = angle + c.noise[i] * noise[0, i]
         if c.quantisation > 0.0:
             angle = np.round(angle / c.quantisation) * c.quantisation
         m.measured[i] = angle
         rate = m.eta_dot[c.columns[i]]
-        if c.rate_noise > 0.0:
-            rate = rate + c.rate_noise * noise[1 if c.noise > 0.0 else 0, i]
+        if c.rate_noise[i] > 0.0:
+            rate = rate + c.rate_noise[i] * noise[rate_row, i]
         m.measured_dot[i] = rate
     for i in range(c.columns.shape[0]):
         if c.reference == STEP:

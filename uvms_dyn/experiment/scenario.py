@@ -247,7 +247,6 @@ class Scenario(Section):
         reference = self.reference
         step = reference if isinstance(reference, StepReference) else None
         sine = reference if isinstance(reference, SineReference) else None
-        sensor = self.sensor
         return RunDefinition(
             kind=self.kind,
             joints=tuple(self.arm.controlled),
@@ -258,7 +257,7 @@ class Scenario(Section):
             target=None if step is None else step.target,
             period=None if sine is None else sine.period,
             offset=None if sine is None else sine.offset,
-            sensor=sensor.noise > 0.0 or sensor.rate_noise > 0.0 or sensor.quantisation > 0.0,
+            sensor=self.sensor.on,
             setpoint=self.base.setpoint if self.base.floating else None,
             thruster_limits=self.plant_vehicle.thrust_limits  # type: ignore[union-attr]
             if self.base.holding

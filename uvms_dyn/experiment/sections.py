@@ -589,43 +589,61 @@ class WaterSection(Section):
 # --------------------------------------------------------------------------- [sensor], [metrics]
 
 
+def _controlled_count(context: Context) -> int:
+    return len(context["arm"].controlled)
+
+
 @dataclass(frozen=True, eq=False, kw_only=True)
 class SensorSection(Section):
     """``[sensor]``: what the controller measures besides the true state (all off by default).
 
+    ``noise`` and ``rate_noise`` are given as one number (every controlled joint) or one per
+    controlled joint, in the order of ``arm.controlled``.
+
     Attributes:
-        noise: Std of the angle noise [deg] (0: off).
-        rate_noise: Std of the rate noise [deg/s] (0: off).
+        noise: Std of the angle noise per controlled joint [deg], shape (n,) (0: off).
+        rate_noise: Std of the rate noise per controlled joint [deg/s], shape (n,) (0: off).
         quantisation: Angle quantisation step [deg] (0: off).
     """
 
-    noise: float = number(0.0, doc="angle noise std", unit="deg", minimum=0.0, strict=False)
-    rate_noise: float = number(
-        0.0, doc="rate noise std", unit="deg/s", minimum=0.0, strict=False
+    noise: np.ndarray = numbers(
+        0.0, doc="angle noise std: one number, or one per controlled joint", unit="deg",
+        size=_controlled_count, minimum=0.0, strict=False, scalar=True,
+    )
+    rate_noise: np.ndarray = numbers(
+        0.0, doc="rate noise std: one number, or one per controlled joint", unit="deg/s",
+        size=_controlled_count, minimum=0.0, strict=False, scalar=True,
     )
     quantisation: float = number(
         0.0, doc="angle quantisation step", unit="deg", minimum=0.0, strict=False
     )
 
+    @property
+    def on(self) -> bool:
+        """Whether the measurements differ from the true state (any noise or quantisation)."""
+        noisy = np.any(self.noise > 0.0) or np.any(self.rate_noise > 0.0)
+        return bool(noisy or self.quantisation > 0.0)
+
     def check(self, table: Table, context: Context) -> None:
-        """The angle noise and the quantisation step are narrower than every joint's range.
+        """Each joint's angle noise and the quantisation step are narrower than its range.
 
         A standard deviation or a step as wide as a controlled joint's whole range leaves
-        nothing of the angle to measure.
+        nothing of the angle to measure; the error names the narrowest such joint.
         """
         arm = context["arm"]
-        ranges = {}
-        for joint in arm.controlled:
-            low, high = arm.model.joints[arm.model.joint_index(joint)].paper_limits
-            ranges[joint] = high - low
-        narrowest = min(ranges, key=ranges.__getitem__)
+        joints = arm.model.joints
+        ranges = np.array([
+            high - low
+            for low, high in (joints[arm.model.joint_index(j)].paper_limits for j in arm.controlled)
+        ])  # fmt: skip
         for name in ("noise", "quantisation"):
-            value = getattr(self, name)
-            if value >= ranges[narrowest]:
+            wide = np.flatnonzero(np.broadcast_to(getattr(self, name), ranges.shape) >= ranges)
+            if wide.size:
+                i = wide[np.argmin(ranges[wide])]
                 raise table.error(
-                    table.key(name), value,
-                    f"must be smaller than the range of joint {narrowest!r}, "
-                    f"{ranges[narrowest]:g} deg: the sensor would measure nothing",
+                    table.key(name), self.to_table()[name],
+                    f"must be smaller than the range of joint {arm.controlled[i]!r}, "
+                    f"{ranges[i]:g} deg: the sensor would measure nothing",
                 )  # fmt: skip
 
 

@@ -1,10 +1,12 @@
 """The sensor: what the controller measures of the true paper angles and rates.
 
-Measured angle = quantise(η + noise·z₁), measured rate = η̇ + rate_noise·z₂, with z₁, z₂
-standard normals of the sensor's own seeded stream; the arithmetic runs compiled in
-:func:`uvms_dyn.experiment.kernel.measure`. The normals are drawn here in blocks, sample
-after sample in the same order whatever the block size, so a run gives the same noise
-whether its samples are measured one at a time or in chunks.
+Measured angle = quantise(η + noise·z₁), measured rate = η̇ + rate_noise·z₂ per controlled
+joint, with z₁, z₂ standard normals of the sensor's own seeded stream; the arithmetic runs
+compiled in :func:`uvms_dyn.experiment.kernel.measure`. The normals are drawn here in blocks,
+sample after sample in the same order whatever the block size, so a run gives the same noise
+whether its samples are measured one at a time or in chunks. A noise is on when any joint's
+standard deviation is above 0; then every joint draws its normal (a joint at 0 ignores it), so
+the stream does not depend on which joints are noisy.
 """
 
 from __future__ import annotations
@@ -21,15 +23,16 @@ class Sensor:
     """Noise and quantisation of the measured angles and rates of n controlled joints.
 
     Attributes:
-        noise: Angle noise standard deviation [deg] (0: none).
-        rate_noise: Rate noise standard deviation [deg/s] (0: none).
+        noise: Angle noise standard deviation per controlled joint [deg], shape (n,) (0: none).
+        rate_noise: Rate noise standard deviation per controlled joint [deg/s], shape (n,)
+            (0: none).
         quantisation: Angle quantisation step [deg] (0: none); angles are rounded to it.
         n: Number of controlled joints.
         rng: The seeded generator of the noise.
     """
 
-    noise: float
-    rate_noise: float
+    noise: np.ndarray
+    rate_noise: np.ndarray
     quantisation: float
     n: int
     rng: np.random.Generator
@@ -47,8 +50,11 @@ class Sensor:
 
     @property
     def rows(self) -> int:
-        """Standard normals per joint and sample: one per noise that is on (0, 1 or 2)."""
-        return int(self.noise > 0.0) + int(self.rate_noise > 0.0)
+        """Standard normals per joint and sample: one per noise that is on (0, 1 or 2).
+
+        A noise is on when any joint's standard deviation is above 0.
+        """
+        return int(np.any(self.noise > 0.0)) + int(np.any(self.rate_noise > 0.0))
 
     def normals(self, samples: int) -> np.ndarray:
         """The next ``samples`` samples' standard normals, shape (samples, rows, n).
