@@ -6,8 +6,8 @@ One controller sample k (t_k = k·T_s) is two compiled phases around the control
    than the margin), the true paper angles and rates η = sign·degrees(q) + offset,
    η̇ = sign·degrees(q̇) of every joint, the sensor (noise from pre-drawn standard
    normals, then quantisation) for the controlled joints, and the reference (η_d, η̇_d,
-   η̈_d) at t_k: the step or the sinusoid evaluated, or row k of a recorded table's
-   precomputed samples;
+   η̈_d) at t_k: the step (ideal, or through its critically damped filter) or the sinusoid
+   evaluated, or row k of a recorded table's precomputed samples;
 2. the law: a compiled law of :mod:`uvms_control.laws` inside :func:`run_samples`, or a
    Python controller called between the two phases (any controller object);
 3. :func:`apply`: the saturation bookkeeping (a controlled joint saturated longer than
@@ -94,6 +94,8 @@ class LoopConstants(NamedTuple):
         reference_second: Step: target angles; sine: offset [deg], shape (n,) (table:
             unused, shape (0,)).
         reference_time: Step: the step time; sine: the period [s] (table: unused, 0).
+        reference_smoothing: Step: the time constant T_f of its critically damped filter [s]
+            (0: an ideal step; sine, table: unused, 0).
         reference_table: Table: (η_d [deg], η̇_d [deg/s], η̈_d [deg/s²]) at every sample
             t_k = k·period, shape (samples, 3, n); shape (0, 3, n) for a step or a sine.
         floating: Whether the arm rides a vehicle.
@@ -128,6 +130,7 @@ class LoopConstants(NamedTuple):
     reference_first: np.ndarray
     reference_second: np.ndarray
     reference_time: float
+    reference_smoothing: float
     reference_table: np.ndarray
     floating: bool
     q_start: int
@@ -303,10 +306,7 @@ def measure(c, state, noise, t, m):
         m.measured_dot[i] = rate
     for i in range(c.columns.shape[0]):
         if c.reference == STEP:
-            value = c.reference_second[i] if t >= c.reference_time else c.reference_first[i]
-            m.reference[0, i] = value
-            m.reference[1, i] = 0.0
-            m.reference[2, i] = 0.0
+            _step(c, t, i, m.reference)
         elif c.reference == SINE:
             omega = 2.0 * math.pi / c.reference_time
             phase = omega * t
@@ -322,6 +322,28 @@ def measure(c, state, noise, t, m):
         m.error[0, i] = m.reference[0, i] - m.measured[i]
         m.error[1, i] = m.reference[1, i] - m.measured_dot[i]
     return OK, 0
+
+
+@njit(cache=True)
+def _step(c, t, i, reference):
+    """Column i of (η_d, η̇_d, η̈_d), shape (3, n), of the step at t [s] (its smoothing filter).
+
+    As :meth:`~uvms_dyn.experiment.reference.StepReference.at`: an ideal step when
+    ``c.reference_smoothing`` is 0, else the critically damped response, τ = (t − t_step)/T_f.
+    """
+    first, second = c.reference_first[i], c.reference_second[i]
+    time_constant = c.reference_smoothing
+    if t < c.reference_time:
+        reference[0, i], reference[1, i], reference[2, i] = first, 0.0, 0.0
+    elif time_constant == 0.0:
+        reference[0, i], reference[1, i], reference[2, i] = second, 0.0, 0.0
+    else:
+        tau = (t - c.reference_time) / time_constant
+        decay = math.exp(-tau)
+        delta = second - first
+        reference[0, i] = first + delta * (1.0 - (1.0 + tau) * decay)
+        reference[1, i] = delta * tau * decay / time_constant
+        reference[2, i] = delta * (1.0 - tau) * decay / time_constant**2
 
 
 @njit(cache=True)

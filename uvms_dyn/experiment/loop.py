@@ -119,10 +119,12 @@ class _Run:
         angle_map = arm.angle_map()
         reference = scenario.reference
         table = np.empty((0, 3, n))
+        smoothing = 0.0
         if isinstance(reference, StepReference):
             code, first, second, when = (
                 kernel.STEP, reference.initial, reference.target, reference.step_time
             )
+            smoothing = reference.smoothing
         elif isinstance(reference, SineReference):
             code, first, second, when = (
                 kernel.SINE, reference.amplitude, reference.offset, reference.period
@@ -154,6 +156,7 @@ class _Run:
             reference_first=np.array(first, dtype=float),
             reference_second=np.array(second, dtype=float),
             reference_time=float(when),
+            reference_smoothing=float(smoothing),
             reference_table=np.ascontiguousarray(table, dtype=float),
             **_base_layout(plant, scenario),
         )

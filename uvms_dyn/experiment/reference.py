@@ -82,10 +82,22 @@ def _check_limits(table: Table, context: Context, name: str, angles: np.ndarray)
 class StepReference(Section):
     """A step of every controlled joint from ``initial`` to ``target`` at ``step_time``.
 
+    With ``smoothing`` T_f > 0 the step passes through a critically damped second-order
+    filter (the rig's reference generator): with Δ = target − initial and
+    τ = (t − step_time)/T_f, for t ≥ step_time
+
+        η_d = initial + Δ·(1 − (1 + τ)·e^−τ),  η̇_d = Δ·τ·e^−τ / T_f,
+        η̈_d = Δ·(1 − τ)·e^−τ / T_f²,
+
+    rising monotonically from ``initial`` to ``target`` (never beyond). With T_f = 0 the step
+    is ideal: η_d jumps to ``target`` and η̇_d = η̈_d = 0. Before ``step_time``
+    η_d = initial, η̇_d = η̈_d = 0.
+
     Attributes:
         initial: Initial paper angles η(0) [deg], shape (n,); the arm starts there at rest.
         target: Target angles η_f [deg], shape (n,).
         step_time: Time of the step [s] (η_d = initial before it).
+        smoothing: Time constant T_f of the critically damped filter [s] (0: an ideal step).
     """
 
     initial: np.ndarray = numbers(
@@ -93,12 +105,27 @@ class StepReference(Section):
     )
     target: np.ndarray = numbers(doc="target angles", unit="deg", size=_joint_count)
     step_time: float = number(0.0, doc="time of the step", unit="s", minimum=0.0, strict=False)
+    smoothing: float = number(
+        0.0, doc="time constant T_f of a critically damped filter on the step; 0: ideal",
+        unit="s", minimum=0.0, strict=False,
+    )
 
     def at(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Desired (η_d [deg], η̇_d [deg/s], η̈_d [deg/s²]) at t [s], each shape t.shape + (n,)."""
-        after = (np.asarray(t, dtype=float) >= self.step_time)[..., None]
-        eta_d = np.where(after, self.target, self.initial)
-        return eta_d, np.zeros_like(eta_d), np.zeros_like(eta_d)
+        times = np.asarray(t, dtype=float)[..., None]
+        after = times >= self.step_time
+        if self.smoothing == 0.0:
+            eta_d = np.where(after, self.target, self.initial)
+            return eta_d, np.zeros_like(eta_d), np.zeros_like(eta_d)
+        time_constant = self.smoothing
+        tau = np.where(after, times - self.step_time, 0.0) / time_constant
+        decay = np.exp(-tau)
+        delta = np.where(after, self.target - self.initial, 0.0)
+        return (
+            self.initial + delta * (1.0 - (1.0 + tau) * decay),
+            delta * tau * decay / time_constant,
+            delta * (1.0 - tau) * decay / time_constant**2,
+        )
 
     def check(self, table: Table, context: Context) -> None:
         """Both angle sets lie within the joint limits."""
