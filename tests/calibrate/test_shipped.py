@@ -63,9 +63,10 @@ def test_arm_pool_brings_its_overlay_under_the_scenario_keys(result):
     overrides = arm_overrides("pool")
     assert overrides[0] == f"arm.urdf={json.dumps(str(assets.URDF_DIR / 'uvms_arm_pool.urdf'))}"
     scenario = load_scenario("paper_step1", overrides)
+    written = scenario.to_mapping()  # a noise for every joint is written back as one number
     for key, value in result["scenario_keys"].items():
         table, name = key.split(".")
-        assert getattr(getattr(scenario, table), name) == value
+        assert written[table][name] == value
     joints = scenario.arm.model.joints
     for joint, values in result["actuators"].items():
         actuator = joints[scenario.arm.model.joint_index(joint)].actuator
