@@ -6,8 +6,8 @@ One controller sample k (t_k = k·T_s) is two compiled phases around the control
    than the margin), the true paper angles and rates η = sign·degrees(q) + offset,
    η̇ = sign·degrees(q̇) of every joint, the sensor (noise from pre-drawn standard
    normals, then quantisation) for the controlled joints, and the reference (η_d, η̇_d,
-   η̈_d) at t_k: the step or the sinusoid evaluated, or row k of a recorded table's
-   precomputed samples;
+   η̈_d) at t_k: the step (ideal, or through its critically damped filter) or the sinusoid
+   evaluated, or row k of a recorded table's precomputed samples;
 2. the law: a compiled law of :mod:`uvms_control.laws` inside :func:`run_samples`, or a
    Python controller called between the two phases (any controller object);
 3. :func:`apply`: the saturation bookkeeping (a controlled joint saturated longer than
@@ -83,8 +83,10 @@ class LoopConstants(NamedTuple):
         upper: Upper joint limits [rad], shape (nv,).
         margin: Divergence margin beyond the limits [rad].
         saturation_time: Longest continuous saturation of a controlled joint [s].
-        noise: Angle noise standard deviation [deg].
-        rate_noise: Rate noise standard deviation [deg/s].
+        noise: Angle noise standard deviation per controlled joint [deg], shape (n,); on
+            when any entry is above 0.
+        rate_noise: Rate noise standard deviation per controlled joint [deg/s], shape (n,);
+            on when any entry is above 0.
         quantisation: Angle quantisation step [deg] (0: none).
         reference: :data:`STEP`, :data:`SINE` or :data:`TABLE`.
         reference_first: Step: initial angles; sine: amplitude [deg], shape (n,) (table:
@@ -92,6 +94,8 @@ class LoopConstants(NamedTuple):
         reference_second: Step: target angles; sine: offset [deg], shape (n,) (table:
             unused, shape (0,)).
         reference_time: Step: the step time; sine: the period [s] (table: unused, 0).
+        reference_smoothing: Step: the time constant T_f of its critically damped filter [s]
+            (0: an ideal step; sine, table: unused, 0).
         reference_table: Table: (η_d [deg], η̇_d [deg/s], η̈_d [deg/s²]) at every sample
             t_k = k·period, shape (samples, 3, n); shape (0, 3, n) for a step or a sine.
         floating: Whether the arm rides a vehicle.
@@ -119,13 +123,14 @@ class LoopConstants(NamedTuple):
     upper: np.ndarray
     margin: float
     saturation_time: float
-    noise: float
-    rate_noise: float
+    noise: np.ndarray
+    rate_noise: np.ndarray
     quantisation: float
     reference: int
     reference_first: np.ndarray
     reference_second: np.ndarray
     reference_time: float
+    reference_smoothing: float
     reference_table: np.ndarray
     floating: bool
     q_start: int
@@ -245,6 +250,15 @@ def joint_of(c, i):
 
 
 @njit(cache=True)
+def _any_positive(values):
+    """Whether any entry of ``values`` (shape (n,)) is above 0."""
+    for value in values:
+        if value > 0.0:
+            return True
+    return False
+
+
+@njit(cache=True)
 def measure(c, state, noise, t, m):
     """Phase 1 of a sample at t [s]: check the state, measure, evaluate the reference.
 
@@ -252,7 +266,8 @@ def measure(c, state, noise, t, m):
         c: :class:`LoopConstants`.
         state: :class:`LoopState`.
         noise: This sample's standard normals, shape (k, n): row 0 the angle noise when
-            ``c.noise`` > 0, the next row the rate noise when ``c.rate_noise`` > 0.
+            any entry of ``c.noise`` > 0, the next row the rate noise when any entry of
+            ``c.rate_noise`` > 0 (a joint whose own deviation is 0 ignores its normal).
         t: Sample time t_k = k·period [s] (a table reference reads its row k).
         m: :class:`Measurement`, written.
 
@@ -277,23 +292,21 @@ def measure(c, state, noise, t, m):
     for j in range(nv):
         m.eta[j] = c.signs[j] * np.degrees(y[qs + j]) + c.offsets[j]
         m.eta_dot[j] = c.signs[j] * np.degrees(y[vs + j])
+    rate_row = 1 if _any_positive(c.noise) else 0
     for i in range(c.columns.shape[0]):
         angle = m.eta[c.columns[i]]
-        if c.noise > 0.0:
-            angle = angle + c.noise * noise[0, i]
+        if c.noise[i] > 0.0:
+            angle = angle + c.noise[i] * noise[0, i]
         if c.quantisation > 0.0:
             angle = np.round(angle / c.quantisation) * c.quantisation
         m.measured[i] = angle
         rate = m.eta_dot[c.columns[i]]
-        if c.rate_noise > 0.0:
-            rate = rate + c.rate_noise * noise[1 if c.noise > 0.0 else 0, i]
+        if c.rate_noise[i] > 0.0:
+            rate = rate + c.rate_noise[i] * noise[rate_row, i]
         m.measured_dot[i] = rate
     for i in range(c.columns.shape[0]):
         if c.reference == STEP:
-            value = c.reference_second[i] if t >= c.reference_time else c.reference_first[i]
-            m.reference[0, i] = value
-            m.reference[1, i] = 0.0
-            m.reference[2, i] = 0.0
+            _step(c, t, i, m.reference)
         elif c.reference == SINE:
             omega = 2.0 * math.pi / c.reference_time
             phase = omega * t
@@ -309,6 +322,28 @@ def measure(c, state, noise, t, m):
         m.error[0, i] = m.reference[0, i] - m.measured[i]
         m.error[1, i] = m.reference[1, i] - m.measured_dot[i]
     return OK, 0
+
+
+@njit(cache=True)
+def _step(c, t, i, reference):
+    """Column i of (η_d, η̇_d, η̈_d), shape (3, n), of the step at t [s] (its smoothing filter).
+
+    As :meth:`~uvms_dyn.experiment.reference.StepReference.at`: an ideal step when
+    ``c.reference_smoothing`` is 0, else the critically damped response, τ = (t − t_step)/T_f.
+    """
+    first, second = c.reference_first[i], c.reference_second[i]
+    time_constant = c.reference_smoothing
+    if t < c.reference_time:
+        reference[0, i], reference[1, i], reference[2, i] = first, 0.0, 0.0
+    elif time_constant == 0.0:
+        reference[0, i], reference[1, i], reference[2, i] = second, 0.0, 0.0
+    else:
+        tau = (t - c.reference_time) / time_constant
+        decay = math.exp(-tau)
+        delta = second - first
+        reference[0, i] = first + delta * (1.0 - (1.0 + tau) * decay)
+        reference[1, i] = delta * tau * decay / time_constant
+        reference[2, i] = delta * (1.0 - tau) * decay / time_constant**2
 
 
 @njit(cache=True)
