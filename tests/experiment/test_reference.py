@@ -118,3 +118,24 @@ def test_a_negative_smoothing_is_one_line_naming_the_key():
     assert "\n" not in message
     assert "key 'reference.smoothing' = -0.1: must be >= 0" in message
     assert "--set reference.smoothing=-0.1" in message
+
+
+def test_each_joint_has_its_own_smoothing_and_zero_keeps_that_joints_step_ideal():
+    per_joint = [0.2, 0.0, 0.5, 0.1]
+    overrides = [f"reference.smoothing={per_joint}", "reference.step_time=0.3"]
+    scenario = with_duration(load_scenario("paper_step1", overrides), 1.5)
+    reference = scenario.reference
+    np.testing.assert_array_equal(reference.smoothing, per_joint)
+    compiled = simulate(scenario, "pid", progress=False)
+    for i, time_constant in enumerate(per_joint):
+        initial, target = reference.initial[i : i + 1], reference.target[i : i + 1]
+        if time_constant == 0.0:
+            after = compiled.t >= 0.3
+            np.testing.assert_array_equal(
+                compiled.eta_des[:, i], np.where(after, target[0], initial[0])
+            )
+            np.testing.assert_array_equal(compiled.eta_des_dot[:, i], 0.0)
+            continue
+        want = critically_damped(compiled.t, initial, target, 0.3, time_constant)
+        np.testing.assert_allclose(compiled.eta_des[:, i], want[0][:, 0], rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(compiled.eta_des_dot[:, i], want[1][:, 0], rtol=1e-12, atol=1e-12)

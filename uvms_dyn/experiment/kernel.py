@@ -94,8 +94,9 @@ class LoopConstants(NamedTuple):
         reference_second: Step: target angles; sine: offset [deg], shape (n,) (table:
             unused, shape (0,)).
         reference_time: Step: the step time; sine: the period [s] (table: unused, 0).
-        reference_smoothing: Step: the time constant T_f of its critically damped filter [s]
-            (0: an ideal step; sine, table: unused, 0).
+        reference_smoothing: Step: the time constant T_f of its critically damped filter per
+            controlled joint [s], shape (n,) (0: that joint's step is ideal; sine, table:
+            unused, zeros).
         reference_table: Table: (η_d [deg], η̇_d [deg/s], η̈_d [deg/s²]) at every sample
             t_k = k·period, shape (samples, 3, n); shape (0, 3, n) for a step or a sine.
         floating: Whether the arm rides a vehicle.
@@ -130,7 +131,7 @@ class LoopConstants(NamedTuple):
     reference_first: np.ndarray
     reference_second: np.ndarray
     reference_time: float
-    reference_smoothing: float
+    reference_smoothing: np.ndarray
     reference_table: np.ndarray
     floating: bool
     q_start: int
@@ -329,10 +330,11 @@ def _step(c, t, i, reference):
     """Column i of (η_d, η̇_d, η̈_d), shape (3, n), of the step at t [s] (its smoothing filter).
 
     As :meth:`~uvms_dyn.experiment.reference.StepReference.at`: an ideal step when
-    ``c.reference_smoothing`` is 0, else the critically damped response, τ = (t − t_step)/T_f.
+    ``c.reference_smoothing[i]`` is 0, else the critically damped response,
+    τ = (t − t_step)/T_f.
     """
     first, second = c.reference_first[i], c.reference_second[i]
-    time_constant = c.reference_smoothing
+    time_constant = c.reference_smoothing[i]
     if t < c.reference_time:
         reference[0, i], reference[1, i], reference[2, i] = first, 0.0, 0.0
     elif time_constant == 0.0:

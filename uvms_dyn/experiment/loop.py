@@ -119,7 +119,7 @@ class _Run:
         angle_map = arm.angle_map()
         reference = scenario.reference
         table = np.empty((0, 3, n))
-        smoothing = 0.0
+        smoothing = np.zeros(n)
         if isinstance(reference, StepReference):
             code, first, second, when = (
                 kernel.STEP, reference.initial, reference.target, reference.step_time
@@ -156,7 +156,7 @@ class _Run:
             reference_first=np.array(first, dtype=float),
             reference_second=np.array(second, dtype=float),
             reference_time=float(when),
-            reference_smoothing=float(smoothing),
+            reference_smoothing=np.asarray(smoothing, dtype=float),
             reference_table=np.ascontiguousarray(table, dtype=float),
             **_base_layout(plant, scenario),
         )

@@ -97,7 +97,9 @@ class StepReference(Section):
         initial: Initial paper angles η(0) [deg], shape (n,); the arm starts there at rest.
         target: Target angles η_f [deg], shape (n,).
         step_time: Time of the step [s] (η_d = initial before it).
-        smoothing: Time constant T_f of the critically damped filter [s] (0: an ideal step).
+        smoothing: Time constant T_f of the critically damped filter per controlled joint
+            [s], shape (n,) (0: that joint's step is ideal); given as one number or one per
+            joint.
     """
 
     initial: np.ndarray = numbers(
@@ -105,26 +107,26 @@ class StepReference(Section):
     )
     target: np.ndarray = numbers(doc="target angles", unit="deg", size=_joint_count)
     step_time: float = number(0.0, doc="time of the step", unit="s", minimum=0.0, strict=False)
-    smoothing: float = number(
-        0.0, doc="time constant T_f of a critically damped filter on the step; 0: ideal",
-        unit="s", minimum=0.0, strict=False,
+    smoothing: np.ndarray = numbers(
+        0.0, doc="time constant T_f of a critically damped filter on the step (one number, or "
+        "one per controlled joint); 0: ideal", unit="s", size=_joint_count, minimum=0.0,
+        strict=False, scalar=True,
     )
 
     def at(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Desired (η_d [deg], η̇_d [deg/s], η̈_d [deg/s²]) at t [s], each shape t.shape + (n,)."""
         times = np.asarray(t, dtype=float)[..., None]
         after = times >= self.step_time
-        if self.smoothing == 0.0:
-            eta_d = np.where(after, self.target, self.initial)
-            return eta_d, np.zeros_like(eta_d), np.zeros_like(eta_d)
-        time_constant = self.smoothing
+        ideal = np.where(after, self.target, self.initial)
+        smooth = self.smoothing > 0.0
+        time_constant = np.where(smooth, self.smoothing, 1.0)  # 1: unused where ideal
         tau = np.where(after, times - self.step_time, 0.0) / time_constant
         decay = np.exp(-tau)
         delta = np.where(after, self.target - self.initial, 0.0)
         return (
-            self.initial + delta * (1.0 - (1.0 + tau) * decay),
-            delta * tau * decay / time_constant,
-            delta * (1.0 - tau) * decay / time_constant**2,
+            np.where(smooth, self.initial + delta * (1.0 - (1.0 + tau) * decay), ideal),
+            np.where(smooth, delta * tau * decay / time_constant, 0.0),
+            np.where(smooth, delta * (1.0 - tau) * decay / time_constant**2, 0.0),
         )
 
     def check(self, table: Table, context: Context) -> None:
