@@ -14,6 +14,7 @@ path here is ``(DATA_DIR / "X").resolve()``.
 
 from __future__ import annotations
 
+import json
 import sys
 import tomllib
 from pathlib import Path
@@ -99,8 +100,8 @@ def arm_overlay(urdf: str | Path) -> dict[str, Any]:
     """The scenario keys that come with an arm: ``<stem>.toml`` beside its URDF, if any.
 
     The pool-calibrated arm ships its sensor and controller period this way
-    (``urdf/uvms_arm_pool.toml``, written by ``uvms calibrate``); ``--arm`` applies them under
-    the scenario's own keys, before any ``--set``.
+    (``urdf/uvms_arm_pool.toml``, written by ``uvms calibrate``); ``--arm`` applies them
+    (:func:`arm_overrides`).
 
     Returns:
         Dotted scenario key → value (``{"sensor.noise": 0.01, ...}``); empty without a file.
@@ -124,6 +125,39 @@ def arm_overlay(urdf: str | Path) -> dict[str, Any]:
                 )
             keys[f"{table}.{key}"] = value
     return keys
+
+
+def arm_overrides(arm: str | Path | None) -> list[str]:
+    """The scenario overrides that ``--arm NAME|PATH`` stands for, wherever it is given.
+
+    ``arm.urdf`` (the resolved file), then the keys of its overlay (:func:`arm_overlay`), in
+    the overlay's order; none without an arm. ``uvms run`` (and ``reproduce``, ``bounds``,
+    ``view``), ``uvms campaign`` and ``uvms calibrate`` all put these before their own keys
+    (``--set``; a campaign's variants, sweep and draws; a calibration's fitted sensor and
+    T_s), so those win over the overlay and the overlay wins over the scenario file.
+
+    Raises:
+        ModelError: neither a shipped arm nor a URDF file, or a malformed overlay.
+    """
+    if arm is None:
+        return []
+    path = arm_path(arm)
+    overlay = [f"{key}={json.dumps(value)}" for key, value in arm_overlay(path).items()]
+    return [f"arm.urdf={json.dumps(str(path))}", *overlay]
+
+
+def vehicle_overrides(vehicle: str | Path | None) -> list[str]:
+    """The scenario overrides that ``--vehicle NAME|PATH`` stands for: ``base.vehicle``.
+
+    None without a vehicle. The scenario's own ``base.kind`` stays; without one, a vehicle
+    makes the base floating.
+
+    Raises:
+        ModelError: neither a shipped vehicle nor a vehicle file.
+    """
+    if vehicle is None:
+        return []
+    return [f"base.vehicle={json.dumps(str(vehicle_path(vehicle)))}"]
 
 
 #: URDFs of example-robot-data used to show that any arm can go underwater,

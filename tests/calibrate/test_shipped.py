@@ -11,7 +11,6 @@ from uvms_control import preset_params, registered
 from uvms_dyn import assets
 from uvms_dyn.calibrate import ship
 from uvms_dyn.calibrate.config import READING_OPTIONS, SCALED_GAINS
-from uvms_dyn.cli.common import arm_overrides
 from uvms_dyn.errors import ControllerError, ModelError
 from uvms_dyn.experiment.scenario import load_scenario
 from uvms_dyn.plant.urdf import ACTUATOR_ATTRIBUTES
@@ -60,7 +59,7 @@ def test_the_pool_presets_differ_from_paper_only_in_the_fitted_reading(result):
 
 
 def test_arm_pool_brings_its_overlay_under_the_scenario_keys(result):
-    overrides = arm_overrides("pool")
+    overrides = assets.arm_overrides("pool")
     assert overrides[0] == f"arm.urdf={json.dumps(str(assets.URDF_DIR / 'uvms_arm_pool.urdf'))}"
     scenario = load_scenario("paper_step1", overrides)
     for key, value in result["scenario_keys"].items():
@@ -80,7 +79,7 @@ def test_an_overlay_may_set_only_the_sensor_and_the_controller_period(tmp_path):
         assets.arm_overlay(urdf)
     (tmp_path / "arm.toml").write_text("[sensor]\nnoise = 0.02\n")
     assert assets.arm_overlay(urdf) == {"sensor.noise": 0.02}
-    assert arm_overrides(str(urdf))[1:] == ["sensor.noise=0.02"]
+    assert assets.arm_overrides(str(urdf))[1:] == ["sensor.noise=0.02"]
 
 
 def test_a_data_preset_with_an_unknown_base_is_refused(tmp_path, monkeypatch):

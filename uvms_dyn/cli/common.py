@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # for the annotation only: a command imports the experiment when it runs
@@ -11,24 +10,13 @@ if TYPE_CHECKING:  # for the annotation only: a command imports the experiment w
 
 
 def add_arm_argument(parser: argparse.ArgumentParser) -> None:
-    """Add ``--arm NAME|PATH``: a shipped arm (``uvms_arm``, ``pool``) or any URDF file."""
-    parser.add_argument("--arm", metavar="NAME|PATH", help="a shipped arm (uvms_arm, the "
-                        "default; pool) or a URDF file, replacing the scenario's [arm] urdf")
+    """Add ``--arm NAME|PATH``: a shipped arm (``uvms_arm``, ``pool``) or any URDF file.
 
-
-def arm_overrides(arm: str | None) -> list[str]:
-    """The scenario overrides of ``--arm`` (none without it): the URDF and its overlay.
-
-    Raises:
-        ModelError: not a shipped arm nor a URDF file, or a malformed overlay.
+    Every command turns it into the same overrides (:func:`uvms_dyn.assets.arm_overrides`).
     """
-    if arm is None:
-        return []
-    from uvms_dyn import assets
-
-    path = assets.arm_path(arm)
-    overlay = [f"{key}={json.dumps(value)}" for key, value in assets.arm_overlay(path).items()]
-    return [f"arm.urdf={json.dumps(str(path))}", *overlay]
+    parser.add_argument("--arm", metavar="NAME|PATH", help="a shipped arm (uvms_arm, the "
+                        "default; pool) or a URDF file, replacing the scenario's [arm] urdf; "
+                        "its overlay <stem>.toml (sensor, Ts) comes with it")
 
 
 def add_vehicle_argument(parser: argparse.ArgumentParser) -> None:
@@ -36,21 +24,6 @@ def add_vehicle_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--vehicle", metavar="NAME|PATH",
                         help="put the arm on a vehicle (a floating base): a shipped one (uvic1, "
                         "bluerov2_heavy) or a vehicle file; docs/vehicle.md")  # fmt: skip
-
-
-def vehicle_overrides(vehicle: str | None) -> list[str]:
-    """The scenario overrides of ``--vehicle`` (none without it): ``base.vehicle``.
-
-    The scenario's own ``base.kind`` stays; without one, a vehicle makes the base floating.
-
-    Raises:
-        ModelError: neither a shipped vehicle nor a vehicle file.
-    """
-    if vehicle is None:
-        return []
-    from uvms_dyn import assets
-
-    return [f"base.vehicle={json.dumps(str(assets.vehicle_path(vehicle)))}"]
 
 
 def add_allow_large_argument(parser: argparse.ArgumentParser) -> None:
@@ -83,6 +56,7 @@ def scenario_of(target: str, args: argparse.Namespace, record_every: int = 1) ->
     Raises:
         ScenarioError: a missing file, an invalid value or override, or a run beyond a limit.
     """
+    from uvms_dyn.assets import arm_overrides, vehicle_overrides
     from uvms_dyn.experiment.limits import check_limits
     from uvms_dyn.experiment.scenario import load_scenario, with_duration
 

@@ -6,13 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from uvms_dyn.cli.common import (
-    add_allow_large_argument,
-    add_arm_argument,
-    add_vehicle_argument,
-    arm_overrides,
-    vehicle_overrides,
-)
+from uvms_dyn.cli.common import add_allow_large_argument, add_arm_argument, add_vehicle_argument
 
 
 def add_parser(commands: Any) -> None:
@@ -35,6 +29,7 @@ def add_parser(commands: Any) -> None:
 
 def execute(args: argparse.Namespace) -> int:
     """Check every run's limits, run the experiments, write the report folder, print it."""
+    from uvms_dyn.assets import arm_overrides, vehicle_overrides
     from uvms_dyn.experiment.atomic import check_target
     from uvms_dyn.experiment.limits import check_limits
     from uvms_dyn.reproduce.experiments import PAPER_SCENARIOS, methods_for_arm, paper_scenario
