@@ -32,6 +32,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
+from uvms_dyn import assets
 from uvms_dyn.campaign import adapter, draws
 from uvms_dyn.campaign.engine import WALL_TIME, Task
 from uvms_dyn.campaign.evaluation import UNITS, VEHICLE, VEHICLE_UNITS, RunTask
@@ -115,7 +116,12 @@ def campaign_hash(campaign: Campaign) -> str:
 
 
 def manifest(campaign: Campaign) -> dict[str, Any]:
-    """The store manifest of a campaign: its hash and its content as plain data."""
+    """The store manifest of a campaign: its hash and its content as plain data.
+
+    Beside them, as a run's provenance has them: ``arm`` (``--arm``'s URDF, "" without),
+    ``arm_overlay`` (the keys its overlay set) and ``vehicle`` (``--vehicle``'s file, "").
+    """
+    arm = campaign.arm
     return {
         "kind": "campaign",
         "hash": campaign_hash(campaign),
@@ -123,6 +129,9 @@ def manifest(campaign: Campaign) -> dict[str, Any]:
         "file": str(campaign.file),
         "samples": campaign.samples,
         "controllers": [c.label for c in campaign.controllers],
+        "arm": "" if arm is None else str(arm),
+        "arm_overlay": {} if arm is None else assets.arm_overlay(arm),
+        "vehicle": "" if campaign.vehicle is None else str(campaign.vehicle),
         "campaign": campaign.to_mapping(),
     }
 

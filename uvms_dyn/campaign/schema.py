@@ -274,8 +274,9 @@ class Campaign:
         scenario_names: Each scenario's own name (unique), same order.
         scenario_digests: SHA-256 of each scenario file and its arm URDF, same order.
         scenario_joints: Each scenario's controlled joints, same order.
-        base_overrides: Per scenario: the overrides every run of it gets (arm, vehicle,
-            controllers).
+        base_overrides: Per scenario: the overrides every run of it gets, in this order:
+            ``--arm``'s (the URDF and its overlay, :func:`uvms_dyn.assets.arm_overrides`),
+            ``--vehicle``'s, the controllers.
         duration: Simulated time [s] replacing each scenario's, a mapping scenario name →
             seconds (the others keep theirs), or None (see :meth:`duration_of`).
         controllers: The controllers, in file order (the first is "A" of each pair).
@@ -284,7 +285,8 @@ class Campaign:
         perturbations: The drawn keys, file order.
         oracle_model: ``"nominal"`` or ``"drawn"``: the plant a model-based controller knows.
         sweep: The sweep, or None.
-        arm: The URDF replacing every scenario's arm (``--arm``), or None.
+        arm: The URDF replacing every scenario's arm (``--arm``; its overlay's keys are in
+            ``base_overrides``), or None.
         vehicle: The vehicle file every scenario's arm rides (``--vehicle``), or None.
         claims: Claims of the paper the report answers (``[[claims]]``), file order.
         variants: The scenario variants (``[variants]``), file order; empty without.
@@ -381,7 +383,8 @@ def load_campaign(
 
     Args:
         path: A TOML file, or the name of a shipped campaign.
-        arm: ``--arm``: a shipped arm's name or a URDF path replacing the scenarios' arm.
+        arm: ``--arm``: a shipped arm's name or a URDF path replacing the scenarios' arm,
+            with its overlay (as ``uvms run --arm``: under the campaign's own keys).
         allow_large: Lift the resource limits.
         vehicle: ``--vehicle``: a shipped vehicle's name or a vehicle file every scenario's
             arm rides (``base.vehicle``).
@@ -397,6 +400,7 @@ def load_campaign(
     where.known_keys(data, TOP_KEYS, "")
     arm_path = assets.arm_path(arm) if arm is not None else None
     vehicle_path = assets.vehicle_path(vehicle) if vehicle is not None else None
+    arm_and_vehicle = (*assets.arm_overrides(arm_path), *assets.vehicle_overrides(vehicle_path))
 
     name = where.text(data, "name", file.stem)
     description = where.text(data, "description", "")
@@ -416,17 +420,14 @@ def load_campaign(
     for text in references:
         try:
             ref = adapter.scenario_reference(text, file.parent)
-            arm_override = [adapter.override("arm.urdf", str(arm_path))] if arm_path else []
-            if vehicle_path is not None:
-                arm_override.append(adapter.override("base.vehicle", str(vehicle_path)))
-            own = _own(duration, adapter.load(ref, arm_override).name)
-            scenario = adapter.check(ref, arm_override, own)
+            own = _own(duration, adapter.load(ref, arm_and_vehicle).name)
+            scenario = adapter.check(ref, arm_and_vehicle, own)
             check_limits(scenario, allow_large)
         except UvmsError as exc:
             raise where.error("scenario", text, str(exc)) from None
         listed = list(scenario.controllers.names)
         wanted = list(dict.fromkeys([*listed, *(c.name for c in controllers)]))
-        base = (*arm_override, adapter.override("controllers.names", wanted))
+        base = (*arm_and_vehicle, adapter.override("controllers.names", wanted))
         refs.append(ref)
         names.append(scenario.name)
         digests.append(adapter.digest(scenario))
