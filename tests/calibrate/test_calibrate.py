@@ -166,3 +166,39 @@ def test_a_candidates_actuator_values_override_the_scenarios_per_joint():
     assert (params["neck"].deadband, params["neck"].stiction) == (4.0, 3.0)
     assert params["shoulder"].deadband == 2.5 and params["elbow"].dead_time == 0.07
     assert params["elbow"].deadband == 2.5 and params["shoulder"].stiction == 0.0
+
+
+def test_the_base_arms_overlay_applies_under_the_fitted_sensor_and_period(tmp_path):
+    """As ``uvms run --arm pool``: the overlay's keys, and the fitted ones over them."""
+    from uvms_dyn import assets
+    from uvms_dyn.calibrate.family import Family
+    from uvms_dyn.experiment.scenario import load_scenario
+
+    path = tmp_path / "pool_base.toml"
+    path.write_text(TOY.replace('arm = "uvms_arm"', 'arm = "pool"'))
+    config = load_config(path)
+    family = Family(config, departure=False)
+    assert list(family.base) == assets.arm_overrides("pool")
+    units = {name: [0.5] * size for name, size in family.blocks.items()}
+    setting = family.setting(units, config.start_reading())
+    candidate = family.candidate(setting)
+    scenario = load_scenario(candidate.scenario, candidate.overrides)
+    overlay = assets.arm_overlay(assets.arm_path("pool"))
+    assert scenario.sensor.noise == overlay["sensor.noise"]  # not fitted: the overlay's
+    assert scenario.sensor.rate_noise == setting.shared["rate_noise"]  # fitted: over it
+    assert setting.shared["rate_noise"] != overlay["sensor.rate_noise"]
+    assert scenario.simulation.control_period == 0.01  # the reading's T_s, not the overlay's
+
+
+def test_the_result_records_the_arm_and_a_fitted_overlay_keeps_the_base_overlays_keys(toy_run):
+    from uvms_dyn import assets
+    from uvms_dyn.calibrate.run import stored_result
+
+    config, _, outcome = toy_run
+    provenance = outcome.result["provenance"]
+    assert (provenance["arm"], provenance["arm_overlay"]) == (str(assets.SHIPPED_ARM), {})
+    pool = assets.arm_path("pool")
+    keys = stored_result(outcome.result, load_config(config), pool)["scenario_keys"]
+    overlay = assets.arm_overlay(pool)
+    fitted = outcome.result["stored"]["scenario_keys"]
+    assert keys == {**overlay, **fitted} and keys["sensor.noise"] == overlay["sensor.noise"]

@@ -71,7 +71,9 @@ class Family:
     Args:
         config: The calibration file.
         departure: Whether the departure scales are fitted (else the literal gains).
-        urdf: The URDF the plant copies (default: the file's ``arm``).
+        urdf: The URDF the plant copies (default: the file's ``arm``). Its overlay applies
+            as with ``uvms run --arm`` (:func:`uvms_dyn.assets.arm_overrides`); the fitted
+            sensor and T_s override it.
         vehicle: The vehicle file the arm rides in every run (``--vehicle``), or None.
 
     Raises:
@@ -88,9 +90,7 @@ class Family:
         self.config = config
         self.departure = departure
         self.urdf = Path(urdf) if urdf is not None else assets.arm_path(config.arm)
-        self.base = (f"arm.urdf={json.dumps(str(self.urdf))}",) + (
-            () if vehicle is None else (f"base.vehicle={json.dumps(str(vehicle))}",)
-        )
+        self.base = (*assets.arm_overrides(self.urdf), *assets.vehicle_overrides(vehicle))
         scenario = load_scenario(config.scenario, list(self.base))
         self.joints = tuple(scenario.arm.controlled)
         for parameter in config.joint_parameters:

@@ -66,10 +66,16 @@ class CalibrationOutcome(NamedTuple):
 
 
 def manifest(config: CalibrationConfig, urdf: Path, vehicle: Path | None = None) -> dict[str, Any]:
-    """The store's manifest: its hash covers the file, the base arm, a vehicle, the paper."""
+    """The store's manifest: its hash covers the file, the base arm (and its overlay), a vehicle.
+
+    The hash is of contents only, so a calibration resumes from another checkout.
+    """
     content = hashlib.sha256()
     content.update(config.digest.encode())
     content.update(urdf.read_bytes())
+    overlay = assets.arm_overlay(urdf)
+    if overlay:
+        content.update(json.dumps(overlay, sort_keys=True).encode())
     if vehicle is not None:
         content.update(vehicle.read_bytes())
     return {
@@ -121,6 +127,8 @@ def run_calibration(
     vehicle_file = assets.vehicle_path(vehicle) if vehicle is not None else None
     directory = Path(out)
     origin = provenance(config.seed, list(command) if command is not None else None)
+    origin["arm"] = str(urdf)
+    origin["arm_overlay"] = assets.arm_overlay(urdf)
     origin["vehicle"] = "" if vehicle_file is None else str(vehicle_file)
     store = ResultStore.open(directory, manifest(config, urdf, vehicle_file), resume)
     workers = jobs
@@ -252,7 +260,7 @@ def stored_result(result: dict[str, Any], config: CalibrationConfig, urdf: Path)
 
     setting = Setting.from_dict(result["best"]["setting"])
     controllers = [config.controller] + ([config.comparison] if config.comparison else [])
-    keys = {}
+    keys = assets.arm_overlay(urdf)  # what the fit ran under, and the fitted keys over it
     for override in scenario_overrides(setting, config):
         key, _, value = override.partition("=")
         keys[key] = json.loads(value)
