@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -24,6 +23,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+
+from tests.support.checkout import copy_checkout
 
 pytestmark = pytest.mark.install
 
@@ -68,18 +69,6 @@ def _run(command: list[str | Path], cwd: Path, env: dict[str, str] | None = None
     return result
 
 
-def _copy_source(destination: Path) -> Path:
-    """Copy the files git sees in the checkout (tracked or new, not ignored), symlinks as such."""
-    listing = _run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
-                   cwd=REPOSITORY).stdout
-    for name in filter(None, listing.split("\0")):
-        origin = REPOSITORY / name
-        if os.path.lexists(origin):  # a tracked file deleted in the work tree is not copied
-            (destination / name).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(origin, destination / name, follow_symlinks=False)
-    return destination
-
-
 def _user_repository(folder: Path) -> Path:
     """A git repository with one commit: the user's own project."""
     folder.mkdir()
@@ -100,7 +89,7 @@ def installation() -> Iterator[Installation]:
 
 def _install(root: Path) -> Installation:
     """Build the wheel from a copy of the source, install it in ``root/project/.venv``."""
-    source = _copy_source(root / "source")
+    source = copy_checkout(root / "source")
     build = _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--wheel-dir",
                   root / "dist", source], cwd=root)
     (wheel,) = (root / "dist").glob("uvms_dyn-*.whl")

@@ -202,3 +202,38 @@ def test_the_result_records_the_arm_and_a_fitted_overlay_keeps_the_base_overlays
     overlay = assets.arm_overlay(pool)
     fitted = outcome.result["stored"]["scenario_keys"]
     assert keys == {**overlay, **fitted} and keys["sensor.noise"] == overlay["sensor.noise"]
+
+
+RESUME = """
+import json, sys
+import uvms_dyn
+from tests.calibrate.toy import toy_evaluate
+from uvms_dyn.calibrate.run import run_calibration
+outcome = run_calibration(sys.argv[1], sys.argv[2], jobs=1, resume=True, ship_files=False,
+                          progress=False, evaluate=toy_evaluate)
+print(json.dumps({"package": uvms_dyn.__file__, "best": outcome.result["best"]["key"],
+                  "evaluations": outcome.result["evaluations"]}))
+"""
+
+
+def test_a_calibration_resumes_from_another_checkout_without_running_again(toy_run, tmp_path):
+    """The store's keys hold no path: a copy of the checkout elsewhere finds every evaluation."""
+    import subprocess
+    import sys
+
+    from tests.support.checkout import checkout_environment, copy_checkout
+
+    config, folder, outcome = toy_run
+    other = copy_checkout(tmp_path / "other")
+    store = tmp_path / "out"
+    shutil.copytree(folder / "out", store)
+    done = subprocess.run(
+        [sys.executable, "-c", RESUME, str(config), str(store)], cwd=other,
+        env=checkout_environment(other), capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr[-3000:]
+    resumed = json.loads(done.stdout.splitlines()[-1])
+    assert resumed["package"] == str(other / "uvms_dyn" / "__init__.py")
+    assert resumed["evaluations"]["simulated"] == 0
+    assert resumed["evaluations"]["total"] == outcome.result["evaluations"]["total"]
+    assert resumed["best"] == outcome.result["best"]["key"]

@@ -1,12 +1,18 @@
-"""``--set key=value`` overrides: TOML values, applied before validation, named on errors."""
+"""``--set key=value`` overrides: TOML values, applied before validation, named on errors; their
+identity on any machine (a file by its content)."""
 
 from __future__ import annotations
+
+import hashlib
+import json
+import shutil
 
 import numpy as np
 import pytest
 
+from uvms_dyn import assets
 from uvms_dyn.errors import ScenarioError
-from uvms_dyn.experiment.overrides import parse_override
+from uvms_dyn.experiment.overrides import parse_override, portable_override, portable_value
 from uvms_dyn.experiment.scenario import load_scenario
 
 
@@ -50,3 +56,20 @@ def test_bad_overrides(override, fragment):
 )
 def test_parse_override_values(text, parsed):
     assert parse_override(text) == parsed
+
+
+def test_a_file_named_by_absolute_path_is_its_content_wherever_it_lies(tmp_path):
+    """Two checkouts: the same URDF at two paths is one override; an edited one is another."""
+    here, there = tmp_path / "a" / "arm.urdf", tmp_path / "b" / "arm.urdf"
+    for path in (here, there):
+        path.parent.mkdir()
+        shutil.copy2(assets.SHIPPED_ARM, path)
+    digest = "sha256:" + hashlib.sha256(assets.SHIPPED_ARM.read_bytes()).hexdigest()
+    assert portable_override(f"arm.urdf={json.dumps(str(here))}") == f'arm.urdf="{digest}"'
+    assert portable_override(f"arm.urdf={json.dumps(str(there))}") == f'arm.urdf="{digest}"'
+    there.write_text(there.read_text().replace("<robot", "<!-- edited -->\n<robot", 1))
+    assert portable_override(f"arm.urdf={json.dumps(str(there))}") != f'arm.urdf="{digest}"'
+    for kept in ('base.vehicle="uvic1"', "arm.urdf=arm.urdf", "sensor.noise=0.01",
+                 f"arm.urdf={json.dumps(str(tmp_path / 'missing.urdf'))}"):  # fmt: skip
+        assert portable_override(kept) == kept
+    assert portable_value("paper_sine") == "paper_sine" and portable_value(0.5) == 0.5

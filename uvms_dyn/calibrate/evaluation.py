@@ -7,8 +7,10 @@ scenario's plant, replaces those joints' actuator parameters, runs the controlle
 returns the row ``status``, ``message`` and every per-joint paper metric as
 ``<metric>_<joint>`` (:func:`uvms_dyn.campaign.evaluation.metric_columns`). A diverged run is
 a ``diverged`` row without metrics; a candidate the scenario, plant or controller rejects is
-``failed`` at once. The key of a candidate is the SHA-256 of its content, so an evaluation
-that is stored is never run again (the resumable store of the campaign engine).
+``failed`` at once. The key of a candidate is the SHA-256 of its content, every file in it
+named by its own content (:func:`~uvms_dyn.experiment.overrides.portable_override`), so an
+evaluation that is stored is never run again, from this checkout or another (the resumable
+store of the campaign engine).
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from uvms_dyn.campaign.evaluation import metric_columns
 from uvms_dyn.errors import SimulationDiverged, SimulationInterrupted, UvmsError
 from uvms_dyn.experiment.build import build_plant
 from uvms_dyn.experiment.loop import simulate
+from uvms_dyn.experiment.overrides import portable_override, portable_value
 from uvms_dyn.experiment.scenario import Scenario, load_scenario
 from uvms_dyn.plant.actuator import ActuatorBank
 from uvms_dyn.plant.dynamics import ActuatedPlant
@@ -52,8 +55,16 @@ class Candidate:
     actuators: JointValues = ()
 
     def key(self) -> str:
-        """The content key: ``run-`` and the SHA-256 of the candidate's JSON (24 hex digits)."""
-        text = json.dumps(asdict(self), sort_keys=True)
+        """The content key: ``run-`` and the SHA-256 of the candidate's JSON (24 hex digits).
+
+        A scenario file and a file an override names by absolute path (the arm's URDF, a
+        vehicle) enter by their content: the key holds no path.
+        """
+        content = asdict(self) | {
+            "scenario": portable_value(self.scenario),
+            "overrides": [portable_override(text) for text in self.overrides],
+        }
+        text = json.dumps(content, sort_keys=True)
         return "run-" + hashlib.sha256(text.encode("utf-8")).hexdigest()[:24]
 
 

@@ -4,12 +4,20 @@ The key is dotted (``simulation.duration``, ``water.current.model``); the value 
 read as a TOML value (``20``, ``[1, 2.5]``, ``"x y"``), else taken as a bare string
 (``valve``). :func:`apply_overrides` records which override set which key, so that
 an invalid value is reported as coming from the override, not from the file.
+
+:func:`portable_override` is an override's identity on any machine: what a result store keys
+by (a campaign's hash, a calibration candidate's key) names a file by its content, never by
+where this checkout happens to lie, so that ``--resume`` finds the stored results from another
+checkout (and a changed file is another key).
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 import tomllib
 from collections.abc import Iterable
+from pathlib import Path
 from typing import Any
 
 from uvms_dyn.errors import ScenarioError
@@ -56,3 +64,29 @@ def apply_overrides(data: dict[str, Any], overrides: Iterable[str]) -> dict[str,
         table[leaf] = value
         origins[key] = text
     return origins
+
+
+def portable_value(value: Any) -> Any:
+    """``value``, or ``"sha256:<hex>"`` of the file's bytes if it is a file's absolute path.
+
+    A shipped name (``paper_sine``), a relative path and any other value are returned as they
+    are: they name nothing of this machine.
+    """
+    if isinstance(value, str) and Path(value).is_absolute() and Path(value).is_file():
+        return "sha256:" + hashlib.sha256(Path(value).read_bytes()).hexdigest()
+    return value
+
+
+def portable_override(text: str) -> str:
+    """``key=value`` with a file's absolute path as the value replaced by :func:`portable_value`.
+
+    ``--arm`` and ``--vehicle`` write ``arm.urdf`` and ``base.vehicle`` so: ``arm.urdf=`` and the
+    resolved path of ``urdf/uvms_arm_pool.urdf`` in this checkout becomes
+    ``arm.urdf="sha256:…"``, the same in every checkout. Any other override is returned as it is.
+
+    Raises:
+        ScenarioError: a malformed override (:func:`parse_override`).
+    """
+    key, value = parse_override(text)
+    portable = portable_value(value)
+    return text if portable is value else f"{key}={json.dumps(portable)}"
