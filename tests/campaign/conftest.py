@@ -16,6 +16,7 @@ from typing import Any, NamedTuple
 import pytest
 from distributed import Client
 
+from tests.support.checkout import checkout_environment
 from tests.support.sockets import listening_addresses, process_tree
 from uvms_dyn.campaign.engine import WALL_TIME
 from uvms_dyn.campaign.store import read_table
@@ -42,8 +43,7 @@ def without_wall_time(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 def worker_environment() -> dict[str, str]:
     """The environment of every process a test starts: this worktree importable first."""
-    paths = [str(ROOT), str(ROOT / "control"), os.environ.get("PYTHONPATH", "")]
-    return {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in paths if p)}
+    return checkout_environment(ROOT)
 
 
 def stop(process: subprocess.Popen, grace: float = 10.0) -> None:

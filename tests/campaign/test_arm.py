@@ -2,15 +2,20 @@
 
 The pool arm ships an overlay (``urdf/uvms_arm_pool.toml``: the fitted sensor and T_s = 1 ms).
 A campaign row run with ``--arm pool`` is run again by ``uvms run --arm pool`` with the row's
-seed and drawn values as ``--set``: the metrics are the same numbers.
+seed and drawn values as ``--set``: the metrics are the same numbers. And the campaign's store
+names the arm by its content: a copy of the checkout elsewhere resumes it without running again.
 """
 
 from __future__ import annotations
 
 import json
+import shutil
+import subprocess
 
 import pytest
 
+from tests.campaign.conftest import campaign_command
+from tests.support.checkout import checkout_environment, copy_checkout
 from uvms_dyn import assets
 from uvms_dyn.campaign import adapter, load_campaign, run_campaign
 from uvms_dyn.campaign.evaluation import metric_columns
@@ -94,3 +99,19 @@ def test_a_campaign_row_is_uvms_run_with_the_rows_overrides(pool_campaign):
     assert main([*command, *(f"--set={text}" for text in settings)]) == 0
     metrics = metric_columns(load_run(out / "pid").metrics)
     assert metrics and {column: row[column] for column in metrics} == metrics
+
+
+def test_a_campaign_on_the_pool_arm_resumes_from_another_checkout(pool_campaign, tmp_path):
+    folder, _, _ = pool_campaign
+    other = copy_checkout(tmp_path / "other")
+    store = tmp_path / "out"
+    shutil.copytree(folder / "out", store)
+    command = campaign_command(folder / "pool.toml", store, "--resume", "--arm", "pool")
+    done = subprocess.run(
+        [*command, "--jobs", "1"], cwd=other, env=checkout_environment(other),
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "1 runs: 1 ok, 0 diverged, 0 failed (1 stored before)" in done.stdout
+    manifest = json.loads((store / "manifest.json").read_text())
+    assert manifest["arm"] == str((other / "urdf" / "uvms_arm_pool.urdf").resolve())

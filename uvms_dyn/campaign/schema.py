@@ -70,7 +70,7 @@ from uvms_dyn.campaign.evaluation import UNITS
 from uvms_dyn.errors import CampaignError, UvmsError, did_you_mean
 from uvms_dyn.experiment.controller_spec import ControllerSpec, resolve_controller
 from uvms_dyn.experiment.limits import check_limits
-from uvms_dyn.experiment.overrides import parse_override
+from uvms_dyn.experiment.overrides import parse_override, portable_override
 from uvms_dyn.experiment.scenario import Scenario
 from uvms_dyn.experiment.tomlio import read_toml
 from uvms_dyn.paper import paper_data
@@ -335,15 +335,18 @@ class Campaign:
         The name, description, sample count, controller list, metrics and claims are left
         out: they choose which runs exist or what the report asks, not what one run gives, so
         ``--resume`` may add samples or controllers to a stored campaign. The variants enter
-        only when there are some (a campaign without keeps its hash).
+        only when there are some (a campaign without keeps its hash). A file an override names
+        by absolute path (``--arm``'s URDF, ``--vehicle``'s file) enters by its content
+        (:func:`~uvms_dyn.experiment.overrides.portable_override`), so the hash is the same in
+        another checkout.
         """
-        variants = {"variants": {v.name: list(v.overrides) for v in self.variants}}
+        variants = {"variants": {v.name: _portable(v.overrides) for v in self.variants}}
         return ({} if not self.variants else variants) | {
             "scenarios": [
                 {"scenario": name, "digest": digest}
                 for name, digest in zip(self.scenario_names, self.scenario_digests, strict=True)
             ],
-            "base_overrides": [list(o) for o in self.base_overrides],
+            "base_overrides": [_portable(o) for o in self.base_overrides],
             "duration": dict(self.duration)
             if isinstance(self.duration, Mapping)
             else self.duration,
@@ -352,6 +355,11 @@ class Campaign:
             "oracle_model": self.oracle_model,
             "sweep": self.sweep.to_mapping() if self.sweep is not None else None,
         }
+
+
+def _portable(overrides: Sequence[str]) -> list[str]:
+    """The overrides as the campaign hash takes them: files by their content."""
+    return [portable_override(text) for text in overrides]
 
 
 def resolve_campaign(path: str | Path) -> Path:
