@@ -70,7 +70,7 @@ from uvms_dyn.campaign.evaluation import UNITS
 from uvms_dyn.errors import CampaignError, UvmsError, did_you_mean
 from uvms_dyn.experiment.controller_spec import ControllerSpec, resolve_controller
 from uvms_dyn.experiment.limits import check_limits
-from uvms_dyn.experiment.overrides import parse_override
+from uvms_dyn.experiment.overrides import parse_override, portable_override
 from uvms_dyn.experiment.scenario import Scenario
 from uvms_dyn.experiment.tomlio import read_toml
 from uvms_dyn.paper import paper_data
@@ -274,8 +274,9 @@ class Campaign:
         scenario_names: Each scenario's own name (unique), same order.
         scenario_digests: SHA-256 of each scenario file and its arm URDF, same order.
         scenario_joints: Each scenario's controlled joints, same order.
-        base_overrides: Per scenario: the overrides every run of it gets (arm, vehicle,
-            controllers).
+        base_overrides: Per scenario: the overrides every run of it gets, in this order:
+            ``--arm``'s (the URDF and its overlay, :func:`uvms_dyn.assets.arm_overrides`),
+            ``--vehicle``'s, the controllers.
         duration: Simulated time [s] replacing each scenario's, a mapping scenario name →
             seconds (the others keep theirs), or None (see :meth:`duration_of`).
         controllers: The controllers, in file order (the first is "A" of each pair).
@@ -284,7 +285,8 @@ class Campaign:
         perturbations: The drawn keys, file order.
         oracle_model: ``"nominal"`` or ``"drawn"``: the plant a model-based controller knows.
         sweep: The sweep, or None.
-        arm: The URDF replacing every scenario's arm (``--arm``), or None.
+        arm: The URDF replacing every scenario's arm (``--arm``; its overlay's keys are in
+            ``base_overrides``), or None.
         vehicle: The vehicle file every scenario's arm rides (``--vehicle``), or None.
         claims: Claims of the paper the report answers (``[[claims]]``), file order.
         variants: The scenario variants (``[variants]``), file order; empty without.
@@ -333,15 +335,18 @@ class Campaign:
         The name, description, sample count, controller list, metrics and claims are left
         out: they choose which runs exist or what the report asks, not what one run gives, so
         ``--resume`` may add samples or controllers to a stored campaign. The variants enter
-        only when there are some (a campaign without keeps its hash).
+        only when there are some (a campaign without keeps its hash). A file an override names
+        by absolute path (``--arm``'s URDF, ``--vehicle``'s file) enters by its content
+        (:func:`~uvms_dyn.experiment.overrides.portable_override`), so the hash is the same in
+        another checkout.
         """
-        variants = {"variants": {v.name: list(v.overrides) for v in self.variants}}
+        variants = {"variants": {v.name: _portable(v.overrides) for v in self.variants}}
         return ({} if not self.variants else variants) | {
             "scenarios": [
                 {"scenario": name, "digest": digest}
                 for name, digest in zip(self.scenario_names, self.scenario_digests, strict=True)
             ],
-            "base_overrides": [list(o) for o in self.base_overrides],
+            "base_overrides": [_portable(o) for o in self.base_overrides],
             "duration": dict(self.duration)
             if isinstance(self.duration, Mapping)
             else self.duration,
@@ -350,6 +355,11 @@ class Campaign:
             "oracle_model": self.oracle_model,
             "sweep": self.sweep.to_mapping() if self.sweep is not None else None,
         }
+
+
+def _portable(overrides: Sequence[str]) -> list[str]:
+    """The overrides as the campaign hash takes them: files by their content."""
+    return [portable_override(text) for text in overrides]
 
 
 def resolve_campaign(path: str | Path) -> Path:
@@ -381,7 +391,8 @@ def load_campaign(
 
     Args:
         path: A TOML file, or the name of a shipped campaign.
-        arm: ``--arm``: a shipped arm's name or a URDF path replacing the scenarios' arm.
+        arm: ``--arm``: a shipped arm's name or a URDF path replacing the scenarios' arm,
+            with its overlay (as ``uvms run --arm``: under the campaign's own keys).
         allow_large: Lift the resource limits.
         vehicle: ``--vehicle``: a shipped vehicle's name or a vehicle file every scenario's
             arm rides (``base.vehicle``).
@@ -397,6 +408,7 @@ def load_campaign(
     where.known_keys(data, TOP_KEYS, "")
     arm_path = assets.arm_path(arm) if arm is not None else None
     vehicle_path = assets.vehicle_path(vehicle) if vehicle is not None else None
+    arm_and_vehicle = (*assets.arm_overrides(arm_path), *assets.vehicle_overrides(vehicle_path))
 
     name = where.text(data, "name", file.stem)
     description = where.text(data, "description", "")
@@ -416,17 +428,14 @@ def load_campaign(
     for text in references:
         try:
             ref = adapter.scenario_reference(text, file.parent)
-            arm_override = [adapter.override("arm.urdf", str(arm_path))] if arm_path else []
-            if vehicle_path is not None:
-                arm_override.append(adapter.override("base.vehicle", str(vehicle_path)))
-            own = _own(duration, adapter.load(ref, arm_override).name)
-            scenario = adapter.check(ref, arm_override, own)
+            own = _own(duration, adapter.load(ref, arm_and_vehicle).name)
+            scenario = adapter.check(ref, arm_and_vehicle, own)
             check_limits(scenario, allow_large)
         except UvmsError as exc:
             raise where.error("scenario", text, str(exc)) from None
         listed = list(scenario.controllers.names)
         wanted = list(dict.fromkeys([*listed, *(c.name for c in controllers)]))
-        base = (*arm_override, adapter.override("controllers.names", wanted))
+        base = (*arm_and_vehicle, adapter.override("controllers.names", wanted))
         refs.append(ref)
         names.append(scenario.name)
         digests.append(adapter.digest(scenario))
