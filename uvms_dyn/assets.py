@@ -92,8 +92,12 @@ def vehicle_path(vehicle: str | Path) -> Path:
 
 
 OVERLAY_KEYS = {"sensor": ("noise", "rate_noise", "quantisation"),
-                "simulation": ("control_period", "plant_step")}
-"""The scenario keys an arm's overlay may set (what is not arm data: the sensor and Ts)."""
+                "simulation": ("control_period", "plant_step"),
+                "reference": ("smoothing",)}
+"""The scenario keys an arm's overlay may set (what is not arm data: the sensor, Ts and the
+rig's step smoothing)."""
+OVERLAY_KINDS = {"reference": "step"}
+"""Overlay tables that apply to scenarios of one kind only (the smoothing of a step)."""
 
 
 def arm_overlay(urdf: str | Path) -> dict[str, Any]:
@@ -131,8 +135,9 @@ def arm_overrides(arm: str | Path | None) -> list[str]:
     """The scenario overrides that ``--arm NAME|PATH`` stands for, wherever it is given.
 
     ``arm.urdf`` (the resolved file), then the keys of its overlay (:func:`arm_overlay`), in
-    the overlay's order; none without an arm. ``uvms run`` (and ``reproduce``, ``bounds``,
-    ``view``), ``uvms campaign`` and ``uvms calibrate`` all put these before their own keys
+    the overlay's order, those of a table in :data:`OVERLAY_KINDS` for its kind of scenario
+    only (``step:reference.smoothing=…``); none without an arm. ``uvms run`` (and
+    ``reproduce``, ``bounds``, ``view``), ``uvms campaign`` and ``uvms calibrate`` all put these before their own keys
     (``--set``; a campaign's variants, sweep and draws; a calibration's fitted sensor and
     T_s), so those win over the overlay and the overlay wins over the scenario file.
 
@@ -142,7 +147,10 @@ def arm_overrides(arm: str | Path | None) -> list[str]:
     if arm is None:
         return []
     path = arm_path(arm)
-    overlay = [f"{key}={json.dumps(value)}" for key, value in arm_overlay(path).items()]
+    overlay = []
+    for key, value in arm_overlay(path).items():
+        kind = OVERLAY_KINDS.get(key.partition(".")[0])
+        overlay.append(f"{kind + ':' if kind else ''}{key}={json.dumps(value)}")
     return [f"arm.urdf={json.dumps(str(path))}", *overlay]
 
 

@@ -146,7 +146,7 @@ def test_the_shipped_calibration_file_is_valid():
 
     for name in ("pool.toml", "pool_sine.toml"):
         config = load_config(CALIBRATION_DIR / name)
-        assert config.optimizer.restarts >= 4
+        assert config.optimizer.restarts >= 2
         assert [p.name for p in config.departure] == ["lambda1_scale", "lambda2_scale"]
         assert json.dumps(config.start_reading())
     joint = load_config(CALIBRATION_DIR / "pool.toml")

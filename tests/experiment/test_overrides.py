@@ -12,7 +12,12 @@ import pytest
 
 from uvms_dyn import assets
 from uvms_dyn.errors import ScenarioError
-from uvms_dyn.experiment.overrides import parse_override, portable_override, portable_value
+from uvms_dyn.experiment.overrides import (
+    apply_overrides,
+    parse_override,
+    portable_override,
+    portable_value,
+)
 from uvms_dyn.experiment.scenario import load_scenario
 
 
@@ -73,3 +78,29 @@ def test_a_file_named_by_absolute_path_is_its_content_wherever_it_lies(tmp_path)
                  f"arm.urdf={json.dumps(str(tmp_path / 'missing.urdf'))}"):  # fmt: skip
         assert portable_override(kept) == kept
     assert portable_value("paper_sine") == "paper_sine" and portable_value(0.5) == 0.5
+
+
+def test_a_key_for_one_kind_of_scenario_leaves_the_others_alone():
+    qualified = "step:reference.smoothing=[1.0, 2.0, 0.0, 3.0]"
+    step = load_scenario("paper_step1", [qualified])
+    np.testing.assert_array_equal(step.reference.smoothing, [1.0, 2.0, 0.0, 3.0])
+    sine = load_scenario("paper_sine", [qualified])  # a sine has no smoothing: untouched
+    assert sine.reference == load_scenario("paper_sine").reference
+    data = {"kind": "sine", "reference": {"period": 100.0}}
+    assert apply_overrides(data, [qualified]) == {}  # nothing applied, nothing recorded
+    assert data == {"kind": "sine", "reference": {"period": 100.0}}
+    with pytest.raises(ScenarioError, match=r"--set ramp:reference.smoothing=1: kind 'ramp'"):
+        load_scenario("paper_step1", ["ramp:reference.smoothing=1"])
+
+
+def test_an_overlays_reference_table_reaches_step_scenarios_only(tmp_path):
+    urdf = tmp_path / "rig.urdf"
+    shutil.copy2(assets.SHIPPED_ARM, urdf)
+    urdf.with_suffix(".toml").write_text(
+        "[sensor]\nnoise = 0.01\n[reference]\nsmoothing = [2.0, 2.0, 1.0, 1.0]\n"
+    )
+    overrides = assets.arm_overrides(urdf)
+    assert "step:reference.smoothing=[2.0, 2.0, 1.0, 1.0]" in overrides
+    step, sine = (load_scenario(name, overrides) for name in ("paper_step2", "paper_sine"))
+    np.testing.assert_array_equal(step.reference.smoothing, [2.0, 2.0, 1.0, 1.0])
+    assert float(np.max(sine.sensor.noise)) == float(np.max(step.sensor.noise)) == 0.01

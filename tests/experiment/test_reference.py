@@ -138,4 +138,6 @@ def test_each_joint_has_its_own_smoothing_and_zero_keeps_that_joints_step_ideal(
             continue
         want = critically_damped(compiled.t, initial, target, 0.3, time_constant)
         np.testing.assert_allclose(compiled.eta_des[:, i], want[0][:, 0], rtol=1e-12, atol=1e-12)
-        np.testing.assert_allclose(compiled.eta_des_dot[:, i], want[1][:, 0], rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(
+            compiled.eta_des_dot[:, i], want[1][:, 0], rtol=1e-12, atol=1e-12
+        )

@@ -101,7 +101,11 @@ def arm_text(base: str, actuators: Mapping[str, Mapping[str, float]], comment: l
 
 
 def overlay_data(result: Mapping[str, Any]) -> dict[str, Any]:
-    """The overlay's tables: ``[sensor]`` and ``[simulation]`` (Ts and its plant step)."""
+    """The overlay's tables as fitted: ``[sensor]``, ``[simulation]``, ``[reference]``.
+
+    ``[simulation]`` holds Ts and its plant step, ``[reference]`` the step smoothing (applied
+    to step scenarios only, :data:`uvms_dyn.assets.OVERLAY_KINDS`).
+    """
     data: dict[str, Any] = {}
     for key, value in result["scenario_keys"].items():
         table, _, name = key.partition(".")

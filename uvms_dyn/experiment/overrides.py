@@ -2,8 +2,11 @@
 
 The key is dotted (``simulation.duration``, ``water.current.model``); the value is
 read as a TOML value (``20``, ``[1, 2.5]``, ``"x y"``), else taken as a bare string
-(``valve``). :func:`apply_overrides` records which override set which key, so that
-an invalid value is reported as coming from the override, not from the file.
+(``valve``). A key may name the scenario kind it is for, ``step:reference.smoothing=2``: it
+applies to scenarios of that kind and leaves the others alone (an arm's overlay sets the pool
+rig's step smoothing this way, on every scenario ``--arm pool`` is given with).
+:func:`apply_overrides` records which override set which key, so that an invalid value is
+reported as coming from the override, not from the file.
 
 :func:`portable_override` is an override's identity on any machine: what a result store keys
 by (a campaign's hash, a calibration candidate's key) names a file by its content, never by
@@ -42,18 +45,32 @@ def parse_override(text: str) -> tuple[str, Any]:
     return key, value
 
 
+KINDS = ("step", "sine", "table")
+"""The scenario kinds a key may name (``step:reference.smoothing``)."""
+
+
 def apply_overrides(data: dict[str, Any], overrides: Iterable[str]) -> dict[str, str]:
     """Apply ``key=value`` overrides to raw scenario data in place.
+
+    A ``kind:key=value`` override applies only if the data's ``kind`` is that kind.
 
     Returns:
         Dotted key → override text, for error messages.
 
     Raises:
-        ScenarioError: malformed override, or a key path through a non-table value.
+        ScenarioError: malformed override, an unknown kind, or a key path through a
+            non-table value.
     """
     origins: dict[str, str] = {}
     for text in overrides:
         key, value = parse_override(text)
+        kind, qualified, bare = key.rpartition(":")
+        if qualified:
+            if kind not in KINDS:
+                raise ScenarioError(f"--set {text}: kind {kind!r}: expected one of {list(KINDS)}")
+            if data.get("kind") != kind:
+                continue
+            key = bare
         *parents, leaf = key.split(".")
         table = data
         for depth, part in enumerate(parents):
