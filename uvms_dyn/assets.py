@@ -137,8 +137,9 @@ def arm_overrides(arm: str | Path | None) -> list[str]:
     ``arm.urdf`` (the resolved file), then the keys of its overlay (:func:`arm_overlay`), in
     the overlay's order, those of a table in :data:`OVERLAY_KINDS` for its kind of scenario
     only (``step:reference.smoothing=…``); none without an arm. ``uvms run`` (and
-    ``reproduce``, ``bounds``, ``view``), ``uvms campaign`` and ``uvms calibrate`` all put these before their own keys
-    (``--set``; a campaign's variants, sweep and draws; a calibration's fitted sensor and
+    ``reproduce``, ``bounds``, ``view``), ``uvms campaign`` and ``uvms calibrate`` all put
+    these before their own keys (``--set``; a campaign's variants, sweep and draws; a
+    calibration's fitted sensor and
     T_s), so those win over the overlay and the overlay wins over the scenario file.
 
     Raises:
