@@ -45,9 +45,9 @@
 -->
 <!--
   Written by uvms calibrate calibration/pool.toml (never edit by hand);
-  revision 3caf74ef928a5d9b80c736d63e693d5bfce18b2a.
-  Objective sum of squared log-ratio residuals 2.6736 over 20 published numbers (11 within +-30 %);
-  822 evaluations (821 simulated), fit 15.8 min on 2 worker(s).
+  revision 0d4bb9f5eaeb96e2543348de89f55e7f371edc06-dirty.
+  Objective sum of squared log-ratio residuals 48.9953 over 36 published numbers (11 within +-30 %);
+  1217 evaluations (1172 simulated), fit 23.6 min on 2 worker(s).
 -->
 <robot name="uvms_arm">
 
@@ -181,7 +181,7 @@
     <child link="neck_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="30" velocity="0.5050198488124459"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="30" velocity="0.5180331318592352"/>
   </joint>
 
   <joint name="shoulder" type="revolute">
@@ -189,7 +189,7 @@
     <child link="upper_arm"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="150" velocity="0.31009826890115777"/>
+    <limit lower="-1.5707963267948966" upper="1.5707963267948966" effort="150" velocity="0.5999999999999999"/>
   </joint>
 
   <joint name="elbow" type="revolute">
@@ -197,7 +197,7 @@
     <child link="forearm"/>
     <origin xyz="0.9 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-3.6651914291880923" upper="0.0" effort="70" velocity="0.40146243768764855"/>
+    <limit lower="-3.6651914291880923" upper="0.0" effort="70" velocity="0.4370858740579133"/>
   </joint>
 
   <joint name="wrist" type="revolute">
@@ -205,7 +205,7 @@
     <child link="wrist_link"/>
     <origin xyz="0.6 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-3.141592653589793" upper="1.5707963267948966" effort="24" velocity="0.4280426307601443"/>
+    <limit lower="-3.141592653589793" upper="1.5707963267948966" effort="24" velocity="0.5999999999999999"/>
   </joint>
 
   <joint name="claw" type="revolute">
@@ -308,44 +308,44 @@
   <joint_extension joint="neck">
     <angle_map sign="1" offset="90"/>
     <actuator model="valve">
-      <voltage max="40.0" deadband="1.4859872176954976"/>
-      <dead_time value="0.0002827200511938099"/>
+      <voltage max="40.0" deadband="1.5212269920523627"/>
+      <dead_time value="0.07432250633856755"/>
       <spool time_constant="0.03"/>
-      <valve no_load_speed="0.5050198488124459" pressure_gain="120.0" torque_max="30.0"/>
-      <friction viscous="1.0" coulomb="1.0" velocity_scale="0.002" stiction="5.569635713115968" stribeck_speed="0.01"/>
+      <valve no_load_speed="0.5180331318592352" pressure_gain="120.0" torque_max="30.0"/>
+      <friction viscous="1.0" coulomb="1.0" velocity_scale="0.002" stiction="5.638244722579278" stribeck_speed="0.01"/>
     </actuator>
   </joint_extension>
 
   <joint_extension joint="shoulder">
     <angle_map sign="1" offset="90"/>
     <actuator model="valve">
-      <voltage max="40.0" deadband="1.9932988083376388"/>
-      <dead_time value="3.715628022900425e-05"/>
+      <voltage max="40.0" deadband="0.9234168840534496"/>
+      <dead_time value="0.0"/>
       <spool time_constant="0.03"/>
-      <valve no_load_speed="0.31009826890115777" pressure_gain="600.0" torque_max="150.0"/>
-      <friction viscous="5.0" coulomb="5.0" velocity_scale="0.002" stiction="21.386711971832973" stribeck_speed="0.01"/>
+      <valve no_load_speed="0.5999999999999999" pressure_gain="600.0" torque_max="150.0"/>
+      <friction viscous="5.0" coulomb="5.0" velocity_scale="0.002" stiction="7.947040424533199" stribeck_speed="0.01"/>
     </actuator>
   </joint_extension>
 
   <joint_extension joint="elbow">
     <angle_map sign="1" offset="180"/>
     <actuator model="valve">
-      <voltage max="40.0" deadband="1.4521013446226319"/>
-      <dead_time value="0.024275061415853394"/>
+      <voltage max="40.0" deadband="3.4171365580194033"/>
+      <dead_time value="0.09542502409452362"/>
       <spool time_constant="0.03"/>
-      <valve no_load_speed="0.40146243768764855" pressure_gain="280.0" torque_max="70.0"/>
-      <friction viscous="3.0" coulomb="2.5" velocity_scale="0.002" stiction="13.213852349239039" stribeck_speed="0.01"/>
+      <valve no_load_speed="0.4370858740579133" pressure_gain="280.0" torque_max="70.0"/>
+      <friction viscous="3.0" coulomb="2.5" velocity_scale="0.002" stiction="1.3167497922927631" stribeck_speed="0.01"/>
     </actuator>
   </joint_extension>
 
   <joint_extension joint="wrist">
     <angle_map sign="1" offset="180"/>
     <actuator model="valve">
-      <voltage max="40.0" deadband="2.7138860981659634"/>
-      <dead_time value="0.23136139537216335"/>
+      <voltage max="40.0" deadband="3.7292437386314528"/>
+      <dead_time value="0.27630245280969584"/>
       <spool time_constant="0.03"/>
-      <valve no_load_speed="0.4280426307601443" pressure_gain="80.0" torque_max="24.0"/>
-      <friction viscous="1.0" coulomb="0.8" velocity_scale="0.002" stiction="2.920390949954902" stribeck_speed="0.01"/>
+      <valve no_load_speed="0.5999999999999999" pressure_gain="80.0" torque_max="24.0"/>
+      <friction viscous="1.0" coulomb="0.8" velocity_scale="0.002" stiction="0.0" stribeck_speed="0.01"/>
     </actuator>
   </joint_extension>
 

@@ -183,7 +183,7 @@ class Family:
             overrides=(
                 *self.base,
                 f"controllers.names={json.dumps([controller])}",
-                *scenario_overrides(setting, self.config, self.kinds[scenario]),
+                *scenario_overrides(setting, self.config, self.kinds[scenario], self.joints),
                 *(
                     f"controllers.options.{controller}.{key}={json.dumps(value)}"
                     for key, value in controller_overrides(setting, controller, self.config).items()
@@ -192,22 +192,28 @@ class Family:
             ),
             controller=controller,
             preset=self.config.preset,
-            actuators=actuator_values(setting, self.config),
+            actuators=actuator_values(setting, self.config, self.joints),
         )
 
 
-def actuator_values(setting: Setting, config: CalibrationConfig) -> JointValues:
-    """Per joint, the fixed and fitted actuator fields (not the per-joint scenario keys)."""
+def actuator_values(
+    setting: Setting, config: CalibrationConfig, joints: Sequence[str]
+) -> JointValues:
+    """Per joint in ``joints`` order, the fixed and fitted actuator fields (not the per-joint
+    scenario keys)."""
     keyed = {p.name for p in config.joint_parameters if p.key}
     return tuple(
         (joint, tuple(sorted(
-            {**config.fixed, **{k: v for k, v in values.items() if k not in keyed}}.items()
+            {**config.fixed, **{k: v for k, v in setting.joints[joint].items() if k not in keyed}}
+            .items()
         )))
-        for joint, values in setting.joints.items()
+        for joint in joints
     )  # fmt: skip
 
 
-def scenario_overrides(setting: Setting, config: CalibrationConfig, kind: str) -> list[str]:
+def scenario_overrides(
+    setting: Setting, config: CalibrationConfig, kind: str, joints: Sequence[str]
+) -> list[str]:
     """The sensor, Ts and step smoothing of a setting as overrides (``key=value``).
 
     A per-joint key's value is the list over the controlled joints.
@@ -216,6 +222,7 @@ def scenario_overrides(setting: Setting, config: CalibrationConfig, kind: str) -
         setting: The setting.
         config: Its calibration file.
         kind: The scenario's kind: a ``reference.*`` key is set on ``step`` scenarios only.
+        joints: The controlled joints, in the scenario's order (a per-joint key's list).
     """
     keys = {p.name: p.key for p in config.shared_parameters}
     out = [
@@ -224,7 +231,7 @@ def scenario_overrides(setting: Setting, config: CalibrationConfig, kind: str) -
         if kind == "step" or not keys[name].startswith("reference.")
     ]
     out += [
-        f"{p.key}={json.dumps([setting.joints[joint][p.name] for joint in setting.joints])}"
+        f"{p.key}={json.dumps([setting.joints[joint][p.name] for joint in joints])}"
         for p in config.joint_parameters
         if p.key and (kind == "step" or not p.key.startswith("reference."))
     ]

@@ -277,7 +277,7 @@ def stored_result(result: dict[str, Any], config: CalibrationConfig, urdf: Path)
     setting = Setting.from_dict(result["best"]["setting"])
     controllers = [config.controller] + ([config.comparison] if config.comparison else [])
     keys = assets.arm_overlay(urdf)  # what the fit ran under, and the fitted keys over it
-    for override in scenario_overrides(setting, config, "step"):
+    for override in scenario_overrides(setting, config, "step", result["joints"]):
         key, _, value = override.partition("=")
         keys[key] = json.loads(value)
     try:
@@ -304,7 +304,9 @@ def stored_result(result: dict[str, Any], config: CalibrationConfig, urdf: Path)
         },
         "departure": result["departure"],
         "base_arm": base,
-        "actuators": {joint: dict(values) for joint, values in actuator_values(setting, config)},
+        "actuators": {
+            joint: dict(values) for joint, values in actuator_values(setting, config, result["joints"])
+        },
         "scenario_keys": keys,
         "preset": config.preset,
         "presets": {c: controller_overrides(setting, c, config) for c in controllers},

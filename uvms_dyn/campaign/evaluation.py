@@ -34,6 +34,7 @@ METRIC_UNITS = {
     "rmse": "deg",
     "lag_time": "s",
     "lag_time_xcorr": "s",
+    "reversal_dwell": "s",
     "voltage_sd": "V",
     "sddcv": "V",
     "sddcv_rate": "V/s",

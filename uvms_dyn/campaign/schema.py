@@ -80,8 +80,9 @@ TOP_KEYS = (
     "seed", "oracle_model", "metrics", "variants", "perturb", "sweep", "sweep_points", "claims",
 )  # fmt: skip
 CLAIM_KEYS = ("source", "scenario", "metrics", "lower", "than", "paper")
-PAPER_METRICS = {"voltage_sd": "sd"}
-"""Our metric names that ``paper.toml`` spells otherwise (the rest are spelt alike)."""
+PAPER_METRICS = {"voltage_sd": "sd", "reversal_dwell": "lag_time"}
+"""Our metric names that ``paper.toml`` spells otherwise (the rest are spelt alike; the
+reversal dwell is a reading of the paper's motion lag time, docs/metrics.md)."""
 DISTRIBUTIONS = ("relative", "uniform", "normal")
 ORACLE_MODELS = ("nominal", "drawn")
 VARIANT_NAME = re.compile(r"[A-Za-z0-9_-]+")
