@@ -164,16 +164,17 @@ def test_a_cmeel_module_maps_to_its_distribution():
 
 
 def test_the_package_imports_only_declared_runtime_dependencies():
-    """The optional extra ``check`` (MuJoCo for ``uvms check``) is imported only on demand."""
+    """The optional extras are imported only on demand: ``check`` (MuJoCo for ``uvms check``)
+    and ``analysis`` (python-control for the linearized loop)."""
     sources = sources_of(*RUNTIME_FOLDERS)
     assert len(sources) > 20
-    assert undeclared(sources, declared("check")) == []
-    optional = set(declared("check")) - set(declared())
-    assert optional == {"mujoco"}
+    assert undeclared(sources, declared("check", "analysis")) == []
+    optional = set(declared("check", "analysis")) - set(declared())
+    assert optional == {"mujoco", "control"}
     for path, source in sources.items():
-        if "mujoco" in imported_modules(source):
-            top = {n.split(".")[0] for n in imported_modules(_top_level(source))}
-            assert "mujoco" not in top, f"{path}: imports the optional mujoco at top level"
+        top = {n.split(".")[0] for n in imported_modules(_top_level(source))}
+        for module in optional & imported_modules(source):
+            assert module not in top, f"{path}: imports the optional {module} at top level"
 
 
 def test_tests_and_benchmarks_import_only_declared_dependencies():

@@ -14,6 +14,7 @@ joint, and the value that was received.
     │   └── SimulationInterrupted  the user pressed Ctrl-C
     ├── RunRecordError      a run directory or record is missing, incomplete or would be overwritten
     ├── ViewerError         the meshcat viewer could not start or show something
+    ├── OptionalDependencyError  an optional extra that a function needs is not installed
     └── CampaignError       a campaign file, its output folder or its Dask cluster is unusable
         └── CampaignInterrupted    the user pressed Ctrl-C; the finished runs are stored
 
@@ -80,6 +81,10 @@ class RunRecordError(UvmsError):
 
 class ViewerError(UvmsError):
     """The meshcat viewer could not be started or could not show what was asked."""
+
+
+class OptionalDependencyError(UvmsError, ImportError):
+    """An optional package that a function needs is not installed (the message names its extra)."""
 
 
 class CampaignError(UvmsError):

@@ -46,6 +46,7 @@ from uvms_dyn.plant.kernels import dynamics as dynamics_kernels
 from uvms_dyn.plant.kernels import hydro as hydro_kernels
 from uvms_dyn.plant.kernels import kinematics
 from uvms_dyn.plant.kernels.thrusters import THRUSTER_WIDTH
+from uvms_dyn.plant.linearize import Linearization, linearize
 from uvms_dyn.plant.payload import Payload, payload_body
 from uvms_dyn.plant.rigid import rigid_tables
 from uvms_dyn.plant.thrusters import ThrusterBank
@@ -704,3 +705,34 @@ class ActuatedPlant:
         y = validate.vector("y", y, self.size)
         _, v, x = self.split(y)
         return self.actuators.torque(x, command, v[int(self.sizes[1] - self.nv) :])
+
+    def linearize(self, y: ArrayLike, command: ArrayLike, t: float = 0.0) -> Linearization:
+        """ẏ ≈ A (y − y*) + B (U − U*) about (y*, U*) at time t (:mod:`uvms_dyn.plant.linearize`).
+
+        Fixed base only: a floating base is refused (its quaternion has no linear chart here).
+
+        Args:
+            y: The state y* = [q, v, x_act], shape (size,) = (3 na,).
+            command: The delayed command U* [V], shape (na,).
+            t: Time [s] (for the current).
+
+        Returns:
+            A and B in continuous time with their error estimates
+            (:class:`~uvms_dyn.plant.linearize.Linearization`; ``to_statespace()`` gives
+            python-control's ``StateSpace``).
+
+        Raises:
+            InputError: a floating base, or a wrong shape or non-finite entry (names it).
+        """
+        if self.plant.floating:
+            raise InputError(
+                "linearize: the arm rides a vehicle (a floating base); only a fixed base is "
+                "linearized"
+            )
+        y = self.plant._vector("y", y, self.size)
+        command = self.plant._vector("command", command, self.nv)
+        plant = self.plant
+        return linearize(
+            plant.model, plant.data, plant._constants, self.actuators.packed,
+            plant._current(t), (y, command, _time(t)), plant.arm.joint_names,
+        )  # fmt: skip
