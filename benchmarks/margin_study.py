@@ -9,7 +9,7 @@ stable, the verdict, and the check by two 40 s runs (the law as given and with i
 off): each joint's voltage-SD ratio, the largest SDDCV and fraction saturated, smooth or chatter,
 and whether it agrees. Then the agreement count over the grid, and the commands of the runs.
 
-Usage (about 3 minutes on one core; the 26 runs of 40 s take a tenth of it):
+Usage (about 3 minutes on one core):
 
     python benchmarks/margin_study.py [--out margin_study.json]
 """
