@@ -27,19 +27,20 @@ min(q̇_s, v_s) (0.002 rad/s on the pool arm, whose tanh(q̇/q̇_s) has a third 
 ~10⁹ per (rad/s)³; :func:`friction_scale`). This is the step that balances the truncation
 error h²|f‴|/6 of a central difference against its rounding error ≈ ε|f|/h: both are then
 ≈ ε^(2/3) ≈ 4e-11 relative for a function whose derivatives are of the size of the function over
-changes of s in p. The
-error of every differenced entry is estimated as
+changes of s in p. The error of every differenced entry is estimated as
 
-    |D(2h) − D(h)|/3  +  ε·‖f‖∞/h
+    |D(2h) − D(h)|/3  +  ε·|f|/h
 
 (the first term is Richardson's estimate of the h² truncation term of D(h), the second the
-rounding of the two evaluations) and carried through M⁻¹ by |M⁻¹|; :attr:`Linearization.error_A`
-and :attr:`~Linearization.error_B` hold it entry by entry, zero where the entry is exact (the
-q̇ = v rows). At a kink of the actuator (the deadband edge |U| = U₀, the saturation |U| = U_max,
-the torque clip |B_h (K_v x − q̇)| = τ_max) within a step of the point, the central difference
-is the mean of the two one-sided slopes and the estimate does not see it: linearize away from
-them. Joint j's actuator depends on joint j's x, U and q̇ only, so the actuators are differenced
-for all joints at once (:func:`diagonal_difference`, four evaluations per argument).
+rounding of the two evaluations, |f| their largest entry: of the whole vector for the
+hydrodynamics, of the joint's own for an actuator) and carried through M⁻¹ by |M⁻¹|;
+:attr:`Linearization.error_A` and :attr:`~Linearization.error_B` hold it entry by entry, zero
+where the entry is exact (the q̇ = v rows). At a kink of the actuator (the deadband edge
+|U| = U₀, the saturation |U| = U_max, the torque clip |B_h (K_v x − q̇)| = τ_max) within a step
+of the point, the central difference is the mean of the two one-sided slopes and the estimate
+does not see it: linearize away from them. Joint j's actuator depends on joint j's x, U and q̇
+only, so the actuators are differenced for all joints at once (:func:`diagonal_difference`,
+four evaluations per argument).
 """
 
 from __future__ import annotations
@@ -242,9 +243,8 @@ def linearize(
     bound = np.abs(inverse)
 
     def actuator(x_: np.ndarray, u_: np.ndarray, v_: np.ndarray) -> np.ndarray:
-        return np.array(
-            actuator_kernels.actuator_output(actuators, x_, u_, v_)
-        )  # rows τ [N m | N], ẋ
+        """τ [N m | N] and ẋ of every joint, rows of shape (2, na)."""
+        return np.array(actuator_kernels.actuator_output(actuators, x_, u_, v_))
 
     (tau_x, rate_x), (etau_x, erate_x) = diagonal_difference(lambda p: actuator(p, command, v), x)
     (tau_u, rate_u), (etau_u, erate_u) = diagonal_difference(lambda p: actuator(x, p, v), command)
