@@ -33,10 +33,10 @@ Terms without a finite slope at the point, left out (their describing functions 
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import NamedTuple, cast
 
 import numpy as np
-from uvms_control.asmc_pid_fat import AsmcPidFat
+from uvms_control.asmc_pid_fat import AsmcPidFat, AsmcPidFatParams
 
 from uvms_dyn import legendre
 from uvms_dyn.errors import ControllerError
@@ -70,7 +70,7 @@ def reach_slope(controller: AsmcPidFat) -> np.ndarray:
 
     K1, plus K2·a/2 for the sigmoid with α = 0, plus K2 for the sign with α = 1 (K2·s).
     """
-    p = controller.params
+    p = cast(AsmcPidFatParams, controller.params)
     slope = controller.K1.copy()
     if p.sig == "sigmoid" and p.alpha == 0.0:
         slope += controller.K2 * 0.5 * p.sigmoid_slope
@@ -95,7 +95,7 @@ def linear_law(controller: AsmcPidFat, t: float, rho_hat: np.ndarray | None = No
         raise ControllerError(
             f"linear_law: expected an asmc_pid_fat controller, got {type(controller).__name__}"
         )
-    p, n, Ts = controller.params, controller.n, controller.Ts
+    p, n, Ts = cast(AsmcPidFatParams, controller.params), controller.n, controller.Ts
     rho = controller.rho_initial if rho_hat is None else np.asarray(rho_hat, dtype=float)
     if rho.shape != (n,) or np.any(rho < 0.0) or np.any(rho > controller.rho_max):
         raise ControllerError(

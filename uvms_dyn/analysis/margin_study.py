@@ -213,7 +213,7 @@ def check(case: Case, duration: float = RUN_DURATION) -> CaseRun:
     voltage, status = _voltages(case.scenario(duration), case.preset)
     off_case = case._replace(overrides=(*case.overrides, *ADAPTATION_OFF))
     voltage_off, _ = _voltages(off_case.scenario(duration), case.preset)
-    limit = preset_params(CONTROLLER, case.preset).u_max
+    limit = preset_params(CONTROLLER, case.preset).joint_values("u_max", voltage.shape[1])
     return CaseRun(
         voltage.std(axis=0), voltage_off.std(axis=0), np.diff(voltage, axis=0).std(axis=0),
         (np.abs(voltage) >= limit * (1.0 - 1e-12)).mean(axis=0), status,
