@@ -188,9 +188,9 @@ def test_the_base_arms_overlay_applies_under_the_fitted_sensor_and_period(tmp_pa
     candidate = family.candidate(setting)
     scenario = load_scenario(candidate.scenario, candidate.overrides)
     overlay = assets.arm_overlay(assets.arm_path("pool"))
-    assert scenario.sensor.noise == overlay["sensor.noise"]  # not fitted: the overlay's
-    assert scenario.sensor.rate_noise == setting.shared["rate_noise"]  # fitted: over it
-    assert setting.shared["rate_noise"] != overlay["sensor.rate_noise"]
+    assert np.all(scenario.sensor.noise == overlay["sensor.noise"])  # not fitted: the overlay's
+    assert np.all(scenario.sensor.rate_noise == setting.shared["rate_noise"])  # fitted: over it
+    assert not np.all(setting.shared["rate_noise"] == np.asarray(overlay["sensor.rate_noise"]))
     assert scenario.simulation.control_period == 0.01  # the reading's T_s, not the overlay's
 
 

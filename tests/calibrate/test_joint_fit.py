@@ -9,7 +9,7 @@ import pytest
 
 from tests.calibrate.toy import OPTIMUM, RATE_NOISE, SMOOTHING, toy_joint_evaluate
 from uvms_dyn.calibrate.config import load_config
-from uvms_dyn.calibrate.family import Family
+from uvms_dyn.calibrate.family import Family, Setting
 from uvms_dyn.calibrate.run import run_calibration
 from uvms_dyn.errors import CalibrationError
 
@@ -123,3 +123,19 @@ def test_bad_joint_fit_files_are_named(tmp_path, old, new, message):
     path.write_text(TOY.replace(old, new))
     with pytest.raises(CalibrationError, match=message):
         load_config(path)
+
+
+def test_a_setting_read_back_from_json_gives_the_same_runs(joint_run):
+    """A stored result's JSON sorts the joints; its lists still follow the scenario's order."""
+    config = load_config(joint_run[0]).with_structure("prefilter")
+    family = Family(config, departure=True)
+    units = {name: np.linspace(0.2, 0.8, size) for name, size in family.blocks.items()}
+    for joint, vector in zip(family.joints, np.linspace(0.1, 0.9, 4), strict=True):
+        units[joint] = np.full(len(units[joint]), vector)  # every joint its own values
+    setting = family.setting(units, config.start_reading())
+    again = Setting.from_dict(json.loads(json.dumps(setting.as_dict(), sort_keys=True)))
+    assert list(again.joints) != list(family.joints)  # sorted: elbow first
+    for scenario in ("paper_sine", "paper_step1"):
+        ours, theirs = (family.candidate(s, scenario) for s in (setting, again))
+        assert ours.actuators == theirs.actuators
+        assert sorted(ours.overrides) == sorted(theirs.overrides)

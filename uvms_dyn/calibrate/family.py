@@ -199,8 +199,10 @@ class Family:
 def actuator_values(
     setting: Setting, config: CalibrationConfig, joints: Sequence[str]
 ) -> JointValues:
-    """Per joint in ``joints`` order, the fixed and fitted actuator fields (not the per-joint
-    scenario keys)."""
+    """Per joint in ``joints`` order, the fixed and fitted actuator fields.
+
+    The per-joint scenario keys (a joint's rate noise, its step smoothing) are not among them.
+    """
     keyed = {p.name for p in config.joint_parameters if p.key}
     return tuple(
         (joint, tuple(sorted(

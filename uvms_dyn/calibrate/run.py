@@ -305,7 +305,8 @@ def stored_result(result: dict[str, Any], config: CalibrationConfig, urdf: Path)
         "departure": result["departure"],
         "base_arm": base,
         "actuators": {
-            joint: dict(values) for joint, values in actuator_values(setting, config, result["joints"])
+            joint: dict(values)
+            for joint, values in actuator_values(setting, config, result["joints"])
         },
         "scenario_keys": keys,
         "preset": config.preset,

@@ -7,8 +7,9 @@ From the stored result (``calibration/<name>.result.json``, :func:`result_path`)
   joint's ``<limit velocity>`` follows its no-load speed as on the shipped arm) and a
   provenance comment (command, revision, objective, evaluations) before ``<robot>``;
 * its overlay, ``urdf/uvms_arm_<name>.toml``: the scenario keys that are not arm data (the
-  sensor and the controller period with its plant step), applied under the scenario's own
-  keys wherever ``--arm <name>`` is given (:func:`uvms_dyn.assets.arm_overlay`);
+  sensor, the controller period with its plant step, the rig's step smoothing), applied over
+  the scenario file's keys wherever ``--arm <name>`` is given
+  (:func:`uvms_dyn.assets.arm_overrides`);
 * the presets ``<name>`` of the proposed and comparison controllers,
   ``control/uvms_control/presets/<name>.toml``: the literal preset and the fitted reading
   (read by the controller registry, :mod:`uvms_control.presets`).
@@ -117,7 +118,8 @@ def overlay_text(result: Mapping[str, Any]) -> str:
     """``urdf/uvms_arm_<name>.toml``: a comment and the overlay's tables."""
     lines = [
         f"# The scenario keys of the {result['name']}-calibrated arm that are not arm data,",
-        f"# applied under the scenario's own keys wherever --arm {result['name']} is given.",
+        f"# applied over the scenario file's keys (under --set) wherever --arm {result['name']}",
+        "# is given; [reference] only to step scenarios.",
         *(f"# {line}" for line in provenance_lines(result)),
         "",
     ]
