@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from uvms_dyn import assets
 from uvms_dyn.analysis import margin_study as study
 from uvms_dyn.experiment.build import build_plant
 
@@ -32,7 +33,8 @@ def test_a_case_names_the_command_that_runs_it():
         "--set actuator.dead_time=0.1"
     )
     scenario = pool.scenario(2.0)
-    assert scenario.simulation.control_period == 0.001  # the pool arm's overlay
+    overlay = assets.arm_overlay(assets.arm_path("pool"))
+    assert scenario.simulation.control_period == overlay["simulation.control_period"]
     assert scenario.simulation.duration == 2.0
 
 

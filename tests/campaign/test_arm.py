@@ -1,6 +1,7 @@
 """``--arm NAME`` in a campaign is the arm of ``uvms run --arm NAME``: its URDF and its overlay.
 
-The pool arm ships an overlay (``urdf/uvms_arm_pool.toml``: the fitted sensor and T_s = 1 ms).
+The pool arm ships an overlay (``urdf/uvms_arm_pool.toml``: the fitted sensor, T_s and the
+rig's step smoothing).
 A campaign row run with ``--arm pool`` is run again by ``uvms run --arm pool`` with the row's
 seed and drawn values as ``--set``: the metrics are the same numbers. And the campaign's store
 names the arm by its content: a copy of the checkout elsewhere resumes it without running again.
@@ -12,6 +13,7 @@ import json
 import shutil
 import subprocess
 
+import numpy as np
 import pytest
 
 from tests.campaign.conftest import campaign_command
@@ -52,17 +54,17 @@ def test_a_campaigns_arm_brings_its_overlay(tmp_path, overlay):
     scenario = adapter.load(campaign.scenarios[0], campaign.base_overrides[0])
     for key, value in overlay.items():
         table, name = key.split(".")
-        assert getattr(getattr(scenario, table), name) == value, key
+        assert np.all(getattr(getattr(scenario, table), name) == np.asarray(value)), key
 
 
 def test_a_perturbed_key_wins_over_the_overlay_as_set_does_over_arm(tmp_path, overlay):
     """The overlay comes right after ``arm.urdf``; the campaign's own keys come later."""
     path = tmp_path / "noisy.toml"
-    path.write_text(POOL + '"sensor.noise" = { uniform = [0.03, 0.04] }\n')
+    path.write_text(POOL + '"sensor.noise" = { uniform = [0.3, 0.4] }\n')
     campaign = load_campaign(path, arm="pool")
     (noise,) = (p for p in campaign.perturbations if p.key == "sensor.noise")
-    assert noise.extremes(0) == [0.03, 0.04]
-    assert overlay["sensor.noise"] < 0.03
+    assert noise.extremes(0) == [0.3, 0.4]
+    assert overlay["sensor.noise"] < 0.3
 
 
 @pytest.fixture(scope="module")

@@ -26,7 +26,6 @@ holds the result.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Sequence
 from typing import NamedTuple
@@ -81,7 +80,7 @@ class Case(NamedTuple):
 
     def scenario(self, duration: float | None = None) -> Scenario:
         """The case's scenario, shortened to ``duration`` [s] when given."""
-        arm = () if self.arm is None else arm_overrides(self.arm)
+        arm = () if self.arm is None else tuple(assets.arm_overrides(self.arm))
         scenario = load_scenario(SCENARIO, (*arm, *self.overrides))
         return scenario if duration is None else with_duration(scenario, duration)
 
@@ -144,13 +143,6 @@ class CaseRun(NamedTuple):
     def smooth(self) -> bool:
         """Every joint's ratio within :data:`SMOOTH_RATIO` and the run completed."""
         return bool(np.all(self.ratio <= SMOOTH_RATIO)) and self.status == "completed"
-
-
-def arm_overrides(arm: str) -> tuple[str, ...]:
-    """The overrides of ``uvms run --arm ARM``: the URDF and its overlay (``pool``: Ts 1 ms)."""
-    path = assets.arm_path(arm)
-    overlay = [f"{key}={json.dumps(value)}" for key, value in assets.arm_overlay(path).items()]
-    return (f"arm.urdf={json.dumps(str(path))}", *overlay)
 
 
 def grid_cases(
