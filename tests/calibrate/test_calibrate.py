@@ -144,11 +144,15 @@ def test_bad_calibration_files_are_named(tmp_path, change, message):
 def test_the_shipped_calibration_file_is_valid():
     from uvms_dyn.calibrate.ship import CALIBRATION_DIR
 
-    config = load_config(CALIBRATION_DIR / "pool.toml")
-    assert config.optimizer.restarts >= 5
-    assert [p.name for p in config.departure] == ["lambda1_scale", "lambda2_scale"]
-    assert len(config.joint_parameters) <= 4
-    assert json.dumps(config.start_reading())
+    for name in ("pool.toml", "pool_sine.toml"):
+        config = load_config(CALIBRATION_DIR / name)
+        assert config.optimizer.restarts >= 2
+        assert [p.name for p in config.departure] == ["lambda1_scale", "lambda2_scale"]
+        assert json.dumps(config.start_reading())
+    joint = load_config(CALIBRATION_DIR / "pool.toml")
+    assert joint.tables == ("table2", "table3", "table4", "table5")
+    assert len(joint.structures) >= 2
+    assert load_config(CALIBRATION_DIR / "pool_sine.toml").tables == ("table4", "table5")
 
 
 def test_a_candidates_actuator_values_override_the_scenarios_per_joint():
@@ -166,3 +170,74 @@ def test_a_candidates_actuator_values_override_the_scenarios_per_joint():
     assert (params["neck"].deadband, params["neck"].stiction) == (4.0, 3.0)
     assert params["shoulder"].deadband == 2.5 and params["elbow"].dead_time == 0.07
     assert params["elbow"].deadband == 2.5 and params["shoulder"].stiction == 0.0
+
+
+def test_the_base_arms_overlay_applies_under_the_fitted_sensor_and_period(tmp_path):
+    """As ``uvms run --arm pool``: the overlay's keys, and the fitted ones over them."""
+    from uvms_dyn import assets
+    from uvms_dyn.calibrate.family import Family
+    from uvms_dyn.experiment.scenario import load_scenario
+
+    path = tmp_path / "pool_base.toml"
+    path.write_text(TOY.replace('arm = "uvms_arm"', 'arm = "pool"'))
+    config = load_config(path)
+    family = Family(config, departure=False)
+    assert list(family.base) == assets.arm_overrides("pool")
+    units = {name: [0.5] * size for name, size in family.blocks.items()}
+    setting = family.setting(units, config.start_reading())
+    candidate = family.candidate(setting)
+    scenario = load_scenario(candidate.scenario, candidate.overrides)
+    overlay = assets.arm_overlay(assets.arm_path("pool"))
+    assert np.all(scenario.sensor.noise == overlay["sensor.noise"])  # not fitted: the overlay's
+    assert np.all(scenario.sensor.rate_noise == setting.shared["rate_noise"])  # fitted: over it
+    assert not np.all(setting.shared["rate_noise"] == np.asarray(overlay["sensor.rate_noise"]))
+    assert scenario.simulation.control_period == 0.01  # the reading's T_s, not the overlay's
+
+
+def test_the_result_records_the_arm_and_a_fitted_overlay_keeps_the_base_overlays_keys(toy_run):
+    from uvms_dyn import assets
+    from uvms_dyn.calibrate.run import stored_result
+
+    config, _, outcome = toy_run
+    provenance = outcome.result["provenance"]
+    assert (provenance["arm"], provenance["arm_overlay"]) == (str(assets.SHIPPED_ARM), {})
+    pool = assets.arm_path("pool")
+    keys = stored_result(outcome.result, load_config(config), pool)["scenario_keys"]
+    overlay = assets.arm_overlay(pool)
+    fitted = outcome.result["stored"]["scenario_keys"]
+    assert keys == {**overlay, **fitted} and keys["sensor.noise"] == overlay["sensor.noise"]
+
+
+RESUME = """
+import json, sys
+import uvms_dyn
+from tests.calibrate.toy import toy_evaluate
+from uvms_dyn.calibrate.run import run_calibration
+outcome = run_calibration(sys.argv[1], sys.argv[2], jobs=1, resume=True, ship_files=False,
+                          progress=False, evaluate=toy_evaluate)
+print(json.dumps({"package": uvms_dyn.__file__, "best": outcome.result["best"]["key"],
+                  "evaluations": outcome.result["evaluations"]}))
+"""
+
+
+def test_a_calibration_resumes_from_another_checkout_without_running_again(toy_run, tmp_path):
+    """The store's keys hold no path: a copy of the checkout elsewhere finds every evaluation."""
+    import subprocess
+    import sys
+
+    from tests.support.checkout import checkout_environment, copy_checkout
+
+    config, folder, outcome = toy_run
+    other = copy_checkout(tmp_path / "other")
+    store = tmp_path / "out"
+    shutil.copytree(folder / "out", store)
+    done = subprocess.run(
+        [sys.executable, "-c", RESUME, str(config), str(store)], cwd=other,
+        env=checkout_environment(other), capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr[-3000:]
+    resumed = json.loads(done.stdout.splitlines()[-1])
+    assert resumed["package"] == str(other / "uvms_dyn" / "__init__.py")
+    assert resumed["evaluations"]["simulated"] == 0
+    assert resumed["evaluations"]["total"] == outcome.result["evaluations"]["total"]
+    assert resumed["best"] == outcome.result["best"]["key"]
