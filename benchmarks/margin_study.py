@@ -33,7 +33,7 @@ def cases() -> list[tuple[str, study.Case]]:
     shipped = study.Case("shipped arm (uvms_arm)")
     return [
         ("arm", shipped),
-        ("arm", study.Case("pool arm (--arm pool, Ts = 1 ms)", arm="pool")),
+        ("arm", study.Case("pool arm (--arm pool: the joint fit, Ts = 2 ms)", arm="pool")),
         ("control", shipped._replace(label="shipped arm, `sim` preset", preset="sim")),
         *(("grid", case) for case in study.grid_cases()),
     ]
