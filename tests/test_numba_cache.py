@@ -10,6 +10,7 @@ import shutil
 import subprocess
 import sys
 import time
+import types
 from pathlib import Path
 
 import pytest
@@ -164,3 +165,18 @@ def test_importing_the_package_marks_its_folder_used_and_prunes_the_old_ones(tmp
     os.utime(current, (long_ago, long_ago))
     _run(PRINT_FOLDER, tmp_path, NUMBA_CACHE_DIR=str(tmp_path / "mine"))
     assert old.exists() and current.stat().st_mtime == long_ago
+
+
+def test_an_error_while_pruning_is_a_warning_not_a_failed_import(tmp_path, monkeypatch):
+    monkeypatch.delenv(numba_cache.VARIABLE, raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+
+    def refuse(*args, **kwargs):
+        raise PermissionError("not yours")
+
+    monkeypatch.setattr(numba_cache, "prune", refuse)
+    # numba's own config keeps the session's folder: a stand-in takes the new one
+    monkeypatch.setitem(sys.modules, "numba.core.config", types.SimpleNamespace())
+    with pytest.warns(UserWarning, match="numba cache: could not prune .*not yours"):
+        numba_cache.use_project_cache()
+    assert os.environ[numba_cache.VARIABLE].startswith(str(tmp_path))

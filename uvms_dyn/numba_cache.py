@@ -33,6 +33,7 @@ import os
 import re
 import sys
 import time
+import warnings
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -143,4 +144,7 @@ def use_project_cache() -> None:
         os.utime(folder)  # its mtime marks its last use
     except FileNotFoundError:  # numba creates it when it first compiles, with a fresh mtime
         pass
-    prune(folder.parent, folder.name, time.time())
+    try:
+        prune(folder.parent, folder.name, time.time())
+    except OSError as exc:  # housekeeping never stops the import (another user's folder)
+        warnings.warn(f"numba cache: could not prune {folder.parent}: {exc}", stacklevel=2)
