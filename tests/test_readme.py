@@ -1,4 +1,5 @@
-"""Keep the README true: its quickstart is what CI runs, its commands exist."""
+"""Keep the README and the docs pages true: the quickstart is what CI runs, the commands exist,
+the Python examples print what the pages say, and the README fits on a screen or two."""
 
 from __future__ import annotations
 
@@ -11,6 +12,12 @@ from uvms_dyn.cli import build_parser
 
 REPOSITORY = Path(__file__).resolve().parents[1]
 README = (REPOSITORY / "README.md").read_text()
+PAGES = {
+    path.relative_to(REPOSITORY).as_posix(): path.read_text()
+    for path in [REPOSITORY / "README.md", *sorted((REPOSITORY / "docs").glob("*.md"))]
+}
+"""The README and every page in ``docs/``, by their path from the repository root."""
+README_MAX_LINES = 250
 CI_SCRIPT = (REPOSITORY / ".ci" / "run").read_text()
 
 
@@ -45,17 +52,42 @@ def test_quickstart_main_job_is_a_real_subcommand():
     assert job[0] == "uvms" and job[1] in _subcommands()
 
 
+def test_readme_fits_on_a_screen_or_two():
+    lines = len(README.splitlines())
+    assert lines <= README_MAX_LINES, f"README.md has {lines} lines, at most {README_MAX_LINES}"
+
+
 def test_every_uvms_command_in_readme_exists():
     mentioned = set(re.findall(r"`uvms ([a-z]+)", README))
     assert mentioned, "the README mentions no uvms command"
     assert mentioned <= _subcommands()
 
 
-@pytest.mark.parametrize("heading", ["Use it from Python", "Controllers"])
-def test_python_example_prints_what_the_readme_says(capsys, heading):
-    section = README.split(f"## {heading}", 1)[1].split("\n## ", 1)[0]
+@pytest.mark.parametrize("page", sorted(PAGES))
+def test_every_uvms_command_in_a_page_exists(page):
+    mentioned = set(re.findall(r"`uvms ([a-z]+)", PAGES[page]))
+    assert mentioned <= _subcommands(), f"{page}: {sorted(mentioned - _subcommands())}"
+
+
+EXAMPLES = [("README.md", "Use it from Python"), ("docs/controllers.md", "At a glance")]
+"""(page, section heading) of each Python example whose printed output the page shows."""
+
+
+def test_every_python_example_with_its_output_is_run():
+    """A page that shows a Python block and what it prints is listed in :data:`EXAMPLES`."""
+    shown = {
+        page
+        for page, text in PAGES.items()
+        if re.search(r"```python\n.*?```\s*\n+prints", text, re.DOTALL)
+    }
+    assert shown <= {page for page, _ in EXAMPLES}
+
+
+@pytest.mark.parametrize(("page", "heading"), EXAMPLES)
+def test_python_example_prints_what_the_page_says(capsys, page, heading):
+    section = PAGES[page].split(f"## {heading}\n", 1)[1].split("\n## ", 1)[0]
     code = re.search(r"```python\n(.*?)```", section, re.DOTALL)
     printed = re.search(r"prints[^\n]*\n\n```\n(.*?)```", section, re.DOTALL)
     assert code is not None and printed is not None
-    exec(compile(code.group(1), "README.md", "exec"), {})
+    exec(compile(code.group(1), page, "exec"), {})
     assert capsys.readouterr().out == printed.group(1)
