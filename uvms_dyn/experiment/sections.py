@@ -48,8 +48,8 @@ from uvms_dyn.plant.water import CURRENT_MODELS, CurrentModel, make_current
 DEFAULT_PLANT_STEP = 0.0025
 """Default plant step [s] of the default integrator: with the Rosenbrock step at 2.5 ms every
 paper metric of the smooth methods stays within 0.1 % of RK4 at 0.3125 ms but SDDCV, which
-depends on T_s (``benchmarks/convergence_study.py --against-reference``; numbers in the
-README). At 5 ms some steady-state errors and overshoots move by 0.2-0.7 %."""
+depends on T_s (``benchmarks/convergence_study.py --against-reference``; numbers in
+docs/reproduce.md). At 5 ms some steady-state errors and overshoots move by 0.2-0.7 %."""
 DEFAULT_CONTROL_PERIOD = 0.01
 """Default controller sample period T_s [s] (the paper does not state its own)."""
 INTEGRATORS = ("rk4", "rosenbrock")
