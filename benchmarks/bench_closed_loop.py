@@ -16,8 +16,9 @@ Printed, all on this machine under its current load (shown):
   same on the floating system: the vehicle's and the arm's URDFs joined at the mount, the
   vehicle's root on a free joint (``floating`` in the URDF), with their collision geometry;
 * **Pinocchio aba**: a Python RK4 loop of ``pin.aba`` on the dry rigid arm at 1.25 ms;
-* the cost of one compiled plant step [µs] (RK4 and the Rosenbrock step);
-* the start-up of a whole ``uvms run paper_sine -c asmc_pid_fat --duration 1`` process.
+* the cost of one compiled plant step [µs] (RK4 and the Rosenbrock step).
+
+The start-up of a whole ``uvms run`` process is ``benchmarks/bench_startup.py``'s.
 
 The binding figure is the ratio our loop / MuJoCo in the same run. Usage:
 
@@ -28,7 +29,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import subprocess
 import sys
 import tempfile
 import time
@@ -211,13 +211,6 @@ def plant_step_us():
     return rows
 
 
-def startup(repeat):
-    command = [sys.executable, "-m", "uvms_dyn.cli", "run", "paper_sine", "-c", "asmc_pid_fat",
-               "--duration", "1"]  # fmt: skip
-    subprocess.run(command, check=True, capture_output=True)
-    return best(lambda: subprocess.run(command, check=True, capture_output=True), repeat)
-
-
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=300.0, help="simulated time [s]")
@@ -255,7 +248,6 @@ def main():
           f"{aba / mujoco_wall:10.2f}")  # fmt: skip
     steps = plant_step_us()
     print("one compiled plant step: " + ", ".join(f"{k} {v:.2f} µs" for k, v in steps.items()))
-    print(f"start-up + 1 s run as a whole process: {startup(args.repeat):.2f} s")
 
 
 if __name__ == "__main__":

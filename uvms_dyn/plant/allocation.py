@@ -25,7 +25,6 @@ from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.optimize import linprog
 
 from uvms_dyn import validate
 from uvms_dyn.errors import InputError, ModelError, UvmsError
@@ -91,6 +90,8 @@ def check_allocatable(vehicle: Vehicle) -> None:
                 f"{vehicle.path}: the thrusters cannot produce {dof} independently of {others} "
                 f"(the configuration matrix over those DOFs has rank {count - 1}); {hint}"
             )
+    from scipy.optimize import linprog  # 0.3 s to import: only a vehicle in DP pays it
+
     lower = np.array([thrusters[i].f_min for i in usable])
     upper = np.array([thrusters[i].f_max for i in usable])
     largest = float(np.abs(matrix).sum(axis=1).max() * np.maximum(-lower, upper).max())
