@@ -181,62 +181,6 @@ class Measurement(NamedTuple):
     error: np.ndarray
 
 
-class RunLog(NamedTuple):
-    """The record's arrays, one row per sample (:data:`uvms_dyn.experiment.record.ARRAY_FIELDS`).
-
-    Attributes:
-        t: [s], (N,).
-        q: [rad], (N, nv).
-        q_dot: [rad/s], (N, nv).
-        q_ddot: [rad/s²], (N, nv).
-        q_des: [rad], (N, nv).
-        eta: [deg], (N, n).
-        eta_dot: [deg/s], (N, n).
-        eta_measured: [deg], (N, n).
-        eta_dot_measured: [deg/s], (N, n).
-        eta_ddot: [deg/s²], (N, n).
-        eta_des: [deg], (N, n).
-        eta_des_dot: [deg/s], (N, n).
-        eta_des_ddot: [deg/s²], (N, n).
-        U: [V], (N, n).
-        tau: [N m], (N, n).
-        H_hat: [V], (N, n).
-        rho_hat: [V], (N, n).
-        s: (N, n).
-        vehicle_pose: [m, quaternion (x, y, z, w)], world, (N, 7) (N, 0 on a fixed base).
-        vehicle_twist: [m/s, rad/s], body frame, (N, 6) (N, 0 on a fixed base).
-        vehicle_acceleration: ν̇ [m/s², rad/s²], body frame, (N, 6) (N, 0 on a fixed base).
-        thrust: [N] per thruster, (N, nt) (N, 0 without DP).
-        dp_wrench: the DP's demanded body wrench [N, N m], (N, 6) (N, 0 without DP).
-        dp_setpoint: [m, quaternion (x, y, z, w)], world, (N, 7) (N, 0 without DP).
-    """
-
-    t: np.ndarray
-    q: np.ndarray
-    q_dot: np.ndarray
-    q_ddot: np.ndarray
-    q_des: np.ndarray
-    eta: np.ndarray
-    eta_dot: np.ndarray
-    eta_measured: np.ndarray
-    eta_dot_measured: np.ndarray
-    eta_ddot: np.ndarray
-    eta_des: np.ndarray
-    eta_des_dot: np.ndarray
-    eta_des_ddot: np.ndarray
-    U: np.ndarray
-    tau: np.ndarray
-    H_hat: np.ndarray
-    rho_hat: np.ndarray
-    s: np.ndarray
-    vehicle_pose: np.ndarray
-    vehicle_twist: np.ndarray
-    vehicle_acceleration: np.ndarray
-    thrust: np.ndarray
-    dp_wrench: np.ndarray
-    dp_setpoint: np.ndarray
-
-
 @njit(cache=True)
 def joint_of(c, i):
     """The arm joint (velocity index) of entry i of the state y, or −1 for the vehicle's."""
@@ -379,7 +323,8 @@ def apply_with(
         c: :class:`LoopConstants`.
         state: :class:`LoopState`, updated.
         m: This sample's :class:`Measurement`.
-        log: :class:`RunLog`, row k written (row k mod its length: a ring).
+        log: :class:`~uvms_dyn.experiment.run_arrays.RunLog`, row k written (row k mod
+            its length: a ring).
         k: Sample index.
         t: Sample time [s].
         u: The controller's (saturated) voltage per controlled joint [V], shape (n,).
@@ -543,7 +488,8 @@ def run_samples(tables, c, state, m, log, law, k0, k1, last, noise, currents, dp
         c: :class:`LoopConstants`.
         state: :class:`LoopState`, updated.
         m: :class:`Measurement` scratch.
-        log: :class:`RunLog`, rows k0 … written (mod its length).
+        log: :class:`~uvms_dyn.experiment.run_arrays.RunLog`, rows k0 … written (mod its
+            length).
         law: The controller's (code, params, state) (:class:`uvms_control.laws.CompiledLaw`);
             its state is advanced in place.
         k0: First sample.

@@ -27,6 +27,8 @@ import psutil
 
 from uvms_dyn.errors import ScenarioError
 from uvms_dyn.experiment.build import build_plant
+from uvms_dyn.experiment.recorder import metric_fields
+from uvms_dyn.experiment.run_arrays import RUN_ARRAYS, RunSizes, numbers_per_sample
 from uvms_dyn.experiment.scenario import Scenario
 from uvms_dyn.experiment.table_reference import TableReference
 from uvms_dyn.plant.water import GaussMarkovCurrent
@@ -74,17 +76,24 @@ class Estimate(NamedTuple):
         return self.record_bytes + self.metric_bytes + self.other_bytes + self.reference_bytes
 
 
-def record_row_numbers(nv: int, n: int) -> int:
-    """Numbers per sample of a record (:data:`~uvms_dyn.experiment.record.ARRAY_FIELDS`).
+def record_row_numbers(sizes: RunSizes) -> int:
+    """Numbers per sample of a record of a run of these sizes (``sizes.samples`` unused).
 
-    ``t``, four (nv,) rows (q, q̇, q̈, q_des) and fourteen (n,) rows (η ... s, H_true).
+    Its per-sample arrays (:data:`~uvms_dyn.experiment.run_arrays.RUN_ARRAYS`): on a fixed
+    base ``t``, four (nv,) rows (q, q̇, q̈, q_des) and fourteen (n,) rows (η ... s, H_true),
+    1 + 4 nv + 14 n; a floating base adds the vehicle's 19, a vehicle in DP 13 + nt.
     """
-    return 1 + 4 * nv + 14 * n
+    return numbers_per_sample(RUN_ARRAYS, sizes)
 
 
-def metric_row_numbers(n: int) -> int:
-    """Numbers per sample of the paper metrics' signals: t, η, η_measured, η_d, U, Ĥ, η̈."""
-    return 1 + 6 * n
+def metric_row_numbers(sizes: RunSizes) -> int:
+    """Numbers per sample of the paper metrics' signals, kept at the full rate when decimated.
+
+    :func:`~uvms_dyn.experiment.recorder.metric_fields`: t, η, η_measured, η_d, U, Ĥ, η̈,
+    1 + 6n; a floating base adds q and the vehicle's pose (nv + 7), a vehicle in DP the
+    thrusts and the set-point (nt + 7).
+    """
+    return numbers_per_sample(metric_fields(sizes.floating, sizes.thrusters), sizes)
 
 
 def estimate(scenario: Scenario, record_every: int = 1) -> Estimate:
@@ -95,9 +104,11 @@ def estimate(scenario: Scenario, record_every: int = 1) -> Estimate:
     """
     simulation = scenario.simulation
     samples = round(simulation.duration / simulation.control_period) + 1
-    nv, n = scenario.arm.model.nv, scenario.n
     stored = -(-samples // record_every)
     plant = build_plant(scenario)
+    sizes = RunSizes(
+        samples, scenario.arm.model.nv, scenario.n, plant.plant.floating, int(plant.sizes[3])
+    )
     fifo = math.floor(float(plant.actuators.delays.max(initial=0.0))) + 2
     current = plant.plant.water.current
     gauss_markov = 0
@@ -108,10 +119,10 @@ def estimate(scenario: Scenario, record_every: int = 1) -> Estimate:
         samples=samples,
         substeps=simulation.substeps,
         fifo_steps=fifo,
-        record_bytes=stored * record_row_numbers(nv, n) * BYTES,
-        metric_bytes=0 if record_every == 1 else samples * metric_row_numbers(n) * BYTES,
-        other_bytes=(fifo * nv + gauss_markov) * BYTES,
-        reference_bytes=samples * _TABLE_NUMBERS * n * BYTES
+        record_bytes=stored * record_row_numbers(sizes) * BYTES,
+        metric_bytes=0 if record_every == 1 else samples * metric_row_numbers(sizes) * BYTES,
+        other_bytes=(fifo * sizes.nv + gauss_markov) * BYTES,
+        reference_bytes=samples * _TABLE_NUMBERS * sizes.n * BYTES
         if isinstance(scenario.reference, TableReference)
         else 0,
     )

@@ -67,6 +67,7 @@ from uvms_dyn.experiment.provenance import provenance
 from uvms_dyn.experiment.record import RunRecord
 from uvms_dyn.experiment.recorder import Recorder
 from uvms_dyn.experiment.reference import SineReference, StepReference
+from uvms_dyn.experiment.run_arrays import derived_arrays
 from uvms_dyn.experiment.scenario import Scenario
 from uvms_dyn.experiment.sensor import Sensor
 from uvms_dyn.metrics import run_metrics
@@ -505,7 +506,7 @@ def _finish(
     return RunRecord(
         joint_names=np.array(scenario.arm.model.joint_names),
         controlled_joints=np.array(scenario.arm.controlled),
-        H_true=arrays["U"] - arrays["eta_ddot"],
+        **derived_arrays(arrays),
         diverged=failure is not None and not interrupted,
         status="completed"
         if failure is None

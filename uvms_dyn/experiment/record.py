@@ -2,8 +2,8 @@
 
 A run directory holds:
 
-* ``trajectory.npz`` — the arrays of :data:`ARRAY_FIELDS`, sampled at the controller
-  period (or every K-th sample: ``record_every``); read with ``allow_pickle=False``;
+* ``trajectory.npz`` — the run's arrays (:mod:`uvms_dyn.experiment.run_arrays`), sampled at
+  the controller period (or every K-th sample: ``record_every``); read with ``allow_pickle=False``;
 * ``metrics.json`` — the paper metrics of the run from every sample (NaN written as null);
 * ``scenario.toml`` — the resolved scenario (every value used) and a ``[provenance]``
   table (package versions, git revision, seed, command line, date;
@@ -32,86 +32,49 @@ import numpy as np
 
 from uvms_dyn.errors import RunRecordError
 from uvms_dyn.experiment.atomic import deferred_interrupt, is_staging, new_directory
+from uvms_dyn.experiment.run_arrays import (
+    ALWAYS,
+    DP,
+    FLOATING,
+    RUN_ARRAYS,
+    RunArray,
+    names,
+    record_fields,
+)
 from uvms_dyn.experiment.tomlio import toml_text
 
-#: Array fields of ``trajectory.npz``: name → (shape description, unit).
-ARRAY_FIELDS: dict[str, tuple[str, str]] = {
-    "t": ("(N,)", "s"),
-    "joint_names": ("(nv,)", "plant joints, Pinocchio order"),
-    "controlled_joints": ("(n,)", "joints the controller drives, paper order"),
-    "q": ("(N, nv)", "rad"),
-    "q_dot": ("(N, nv)", "rad/s"),
-    "q_ddot": ("(N, nv)", "rad/s^2, exact plant acceleration of every joint"),
-    "q_des": ("(N, nv)", "rad (held joints at their hold angle)"),
-    "eta": ("(N, n)", "deg, true"),
-    "eta_dot": ("(N, n)", "deg/s, true"),
-    "eta_measured": ("(N, n)", "deg, what the controller measured (sensor noise, quantisation)"),
-    "eta_dot_measured": ("(N, n)", "deg/s, what the controller measured"),
-    "eta_ddot": ("(N, n)", "deg/s^2, exact plant acceleration"),
-    "eta_des": ("(N, n)", "deg"),
-    "eta_des_dot": ("(N, n)", "deg/s"),
-    "eta_des_ddot": ("(N, n)", "deg/s^2"),
-    "U": ("(N, n)", "V, the saturated command"),
-    "tau": ("(N, n)", "N m, actuator torque"),
-    "H_true": ("(N, n)", "deg/s^2 = V: U - eta_ddot (eq. 4)"),
-    "H_hat": ("(N, n)", "controller's estimate of H, NaN when it has none"),
-    "rho_hat": ("(N, n)", "controller's error bound, NaN when it has none"),
-    "s": ("(N, n)", "controller's sliding variable, NaN when it has none"),
-    "diverged": ("()", "bool"),
-    "status": ("()", "'completed' or 'diverged: <message>'"),
-}
-#: Arrays of a floating base's record only (a fixed base's has none; the thrust and the DP's
-#: of a vehicle in DP only): name → (shape, unit).
-VEHICLE_FIELDS: dict[str, tuple[str, str]] = {
-    "vehicle_pose": ("(N, 7)", "m, quaternion (x, y, z, w): the vehicle's body frame in the world"),
-    "vehicle_twist": ("(N, 6)", "m/s, rad/s: body twist [u v w p q r] (Fossen's nu)"),
-    "vehicle_acceleration": ("(N, 6)", "m/s^2, rad/s^2: d(nu)/dt, exact plant acceleration"),
-    "thrust": ("(N, nt)", "N, each thruster's thrust (a vehicle in DP)"),
-    "dp_wrench": ("(N, 6)", "N, N m: the DP's demanded body wrench [X Y Z K M N]"),
-    "dp_setpoint": ("(N, 7)", "m, quaternion (x, y, z, w): the DP's set-point in the world"),
-}
-_VEHICLE_WIDTHS = {
-    "vehicle_pose": 7, "vehicle_twist": 6, "vehicle_acceleration": 6, "dp_wrench": 6,
-    "dp_setpoint": 7,
-}  # fmt: skip
-_N_BY_NV = ("q", "q_dot", "q_ddot", "q_des")
-_N_BY_N = tuple(name for name, (shape, _) in ARRAY_FIELDS.items() if shape == "(N, n)")
+ARRAY_FIELDS: tuple[str, ...] = names(runs=ALWAYS)
+"""The arrays of every run's ``trajectory.npz`` (all that a fixed base's holds); the vehicle's
+and the DP's follow where the run has them (:data:`~uvms_dyn.experiment.run_arrays.RUN_ARRAYS`
+declares each array's shape and unit)."""
 FILES = ("trajectory.npz", "metrics.json", "scenario.toml", "run.json")
 FORMAT_VERSION = 3
 """Version of the run directory's format, in ``run.json``. 2 added ``eta_measured`` and
-``eta_dot_measured``, 3 the vehicle's arrays (:data:`VEHICLE_FIELDS`) of a floating base;
-:func:`load_run` reads versions 1 and 2 too (see there)."""
-_MEASURED = ("eta_measured", "eta_dot_measured")
+``eta_dot_measured``, 3 the vehicle's arrays of a floating base and the DP's (each array's
+``since`` in :data:`~uvms_dyn.experiment.run_arrays.RUN_ARRAYS`); :func:`load_run` reads
+versions 1 and 2 too (see there)."""
+_MEASURED = {"eta_measured": "eta", "eta_dot_measured": "eta_dot"}
+"""The measured arrays that version 1 lacks, and the true arrays they stand for."""
+
+_RecordArrays: Any = dataclasses.make_dataclass(
+    "_RecordArrays", record_fields(), frozen=True, kw_only=True, namespace={"__module__": __name__}
+)
+"""The record's array fields, one per entry of the declaration (typed Any: made at run time)."""
 
 
-@dataclass(frozen=True)
-class RunRecord:
-    """One run: the sampled arrays (see :data:`ARRAY_FIELDS`) and its metadata.
+@dataclass(frozen=True, kw_only=True)
+class RunRecord(_RecordArrays):
+    """One run: its arrays and its metadata (keyword arguments only).
+
+    The arrays are the fields of
+    :data:`~uvms_dyn.experiment.run_arrays.RUN_ARRAYS`, as attributes of the same names
+    (``record.t``, ``record.q``, ``record.U``, ...; name, shape, unit and meaning are
+    declared there and tabled in ``docs/records.md``): numpy arrays, except ``diverged``
+    (bool) and ``status`` (str). The vehicle's arrays (a floating base) and the DP's (a
+    vehicle in dynamic positioning) are None in a run without them; a zero-width array, as
+    the loop logs them there, becomes None.
 
     Attributes:
-        t: Sample times [s], shape (N,).
-        joint_names: Plant joint names, shape (nv,).
-        controlled_joints: Controlled joint names, shape (n,).
-        q: Joint positions [rad], shape (N, nv).
-        q_dot: Joint rates [rad/s], shape (N, nv).
-        q_ddot: Exact plant acceleration of every joint [rad/s²], shape (N, nv).
-        q_des: Desired configuration [rad], shape (N, nv).
-        eta: Paper angles η [deg], shape (N, n).
-        eta_dot: η̇ [deg/s], shape (N, n).
-        eta_measured: The measured η [deg] the controller saw, shape (N, n).
-        eta_dot_measured: The measured η̇ [deg/s], shape (N, n).
-        eta_ddot: Exact plant acceleration η̈ [deg/s²], shape (N, n).
-        eta_des: η_d [deg], shape (N, n).
-        eta_des_dot: η̇_d [deg/s], shape (N, n).
-        eta_des_ddot: η̈_d [deg/s²], shape (N, n).
-        U: Control voltage [V], shape (N, n).
-        tau: Actuator torque [N m], shape (N, n).
-        H_true: Lumped uncertainty U − η̈ (eq. 4), paper units, shape (N, n).
-        H_hat: Controller's Ĥ, NaN when it has none, shape (N, n).
-        rho_hat: Controller's ρ̂, NaN when it has none, shape (N, n).
-        s: Controller's sliding variable, NaN when it has none, shape (N, n).
-        diverged: Whether the run stopped on divergence.
-        status: ``"completed"`` or ``"diverged: <message>"``.
         controller: Controller name.
         scenario: Resolved scenario mapping
             (:meth:`~uvms_dyn.experiment.scenario.Scenario.to_mapping`).
@@ -121,56 +84,18 @@ class RunRecord:
         record_every: The arrays hold every ``record_every``-th controller sample
             (``uvms run --record-every K``; 1: every sample).
         path: The run directory it was loaded from or written to, else None.
-        vehicle_pose: The vehicle's position [m] and quaternion (x, y, z, w) in the world,
-            shape (N, 7); None on a fixed base.
-        vehicle_twist: Its body twist ν [m/s, rad/s], shape (N, 6); None on a fixed base.
-        vehicle_acceleration: ν̇ [m/s², rad/s²] (the plant's, exact), shape (N, 6); None
-            on a fixed base.
-        thrust: Each thruster's thrust [N], shape (N, nt); None without DP.
-        dp_wrench: The DP's demanded body wrench [N, N m], shape (N, 6); None without DP.
-        dp_setpoint: The DP's set-point [m, quaternion (x, y, z, w)], shape (N, 7); None
-            without DP.
     """
 
-    t: np.ndarray
-    joint_names: np.ndarray
-    controlled_joints: np.ndarray
-    q: np.ndarray
-    q_dot: np.ndarray
-    q_ddot: np.ndarray
-    q_des: np.ndarray
-    eta: np.ndarray
-    eta_dot: np.ndarray
-    eta_measured: np.ndarray
-    eta_dot_measured: np.ndarray
-    eta_ddot: np.ndarray
-    eta_des: np.ndarray
-    eta_des_dot: np.ndarray
-    eta_des_ddot: np.ndarray
-    U: np.ndarray
-    tau: np.ndarray
-    H_true: np.ndarray
-    H_hat: np.ndarray
-    rho_hat: np.ndarray
-    s: np.ndarray
-    diverged: bool
-    status: str
     controller: str
     scenario: Mapping[str, Any]
     provenance: Mapping[str, Any] = field(default_factory=dict)
     metrics: Mapping[str, Any] = field(default_factory=dict)
     record_every: int = 1
     path: Path | None = None
-    vehicle_pose: np.ndarray | None = None
-    vehicle_twist: np.ndarray | None = None
-    vehicle_acceleration: np.ndarray | None = None
-    thrust: np.ndarray | None = None
-    dp_wrench: np.ndarray | None = None
-    dp_setpoint: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         # the loop logs zero-width vehicle arrays on a fixed base: the record holds none
-        for name in VEHICLE_FIELDS:
+        for name in _OPTIONAL:
             value = getattr(self, name)
             if value is not None and np.asarray(value).shape[1:] == (0,):
                 object.__setattr__(self, name, None)
@@ -191,17 +116,12 @@ class RunRecord:
         return str(self.scenario.get("name", ""))
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """The fields of ``trajectory.npz`` as numpy arrays."""
+        """The arrays of ``trajectory.npz`` (those the run has), in the declaration's order."""
         out = {}
-        for name in ARRAY_FIELDS:
+        for name, array in RUN_ARRAYS.items():
             value = getattr(self, name)
-            if name in ("joint_names", "controlled_joints", "status"):
-                out[name] = np.asarray(value, dtype=str)
-            else:
-                out[name] = np.asarray(value)
-        for name in VEHICLE_FIELDS:
-            if getattr(self, name) is not None:
-                out[name] = np.asarray(getattr(self, name))
+            if value is not None:
+                out[name] = np.asarray(value, dtype=str if array.kind == "U" else None)
         return out
 
     def index(self) -> dict[str, Any]:
@@ -218,6 +138,12 @@ class RunRecord:
             "status": self.status,
             "diverged": bool(self.diverged),
         }
+
+
+_OPTIONAL = tuple(name for name in RUN_ARRAYS if name not in ARRAY_FIELDS)
+"""The arrays only some runs have (None in a record without them)."""
+_ALL_OR_NONE = (names(runs=FLOATING), names(runs=DP))
+"""A record holds all or none of each: the vehicle's arrays, the DP's."""
 
 
 def jsonable(value: Any) -> Any:
@@ -319,17 +245,16 @@ def load_run(path: str | Path) -> RunRecord:
         )
     if version == 1:
         _measured_of_version_1(arrays, scenario)
-    absent = [name for name in ARRAY_FIELDS if name not in arrays]
+    file = directory / "trajectory.npz"
+    required = ARRAY_FIELDS + tuple(
+        name for group in _ALL_OR_NONE if any(key in arrays for key in group) for name in group
+    )
+    absent = [name for name in required if name not in arrays]
     if absent:
-        raise RunRecordError(f"{directory / 'trajectory.npz'}: missing arrays {absent}")
-    _check_shapes(directory / "trajectory.npz", arrays)
+        raise RunRecordError(f"{file}: missing arrays {absent}")
+    _check_shapes(file, arrays)
     provenance_data = scenario.pop("provenance", {})
-    values: dict[str, Any] = {name: arrays[name] for name in ARRAY_FIELDS}
-    values["joint_names"] = arrays["joint_names"].astype(str)
-    values["controlled_joints"] = arrays["controlled_joints"].astype(str)
-    values["diverged"] = bool(arrays["diverged"])
-    values["status"] = str(arrays["status"])
-    values |= {name: arrays[name] for name in VEHICLE_FIELDS if name in arrays}
+    values = {name: _value(RUN_ARRAYS[name], arrays[name]) for name in RUN_ARRAYS if name in arrays}
     return RunRecord(
         **values,
         controller=str(index["controller"]),
@@ -341,6 +266,13 @@ def load_run(path: str | Path) -> RunRecord:
     )
 
 
+def _value(array: RunArray, stored: np.ndarray) -> Any:
+    """The record's attribute of a stored array: text as str, a flag as bool, else the array."""
+    if array.shape == ():
+        return bool(stored) if array.kind == "b" else str(stored)
+    return stored.astype(str) if array.kind == "U" else stored
+
+
 def _measured_of_version_1(arrays: dict[str, np.ndarray], scenario: Mapping[str, Any]) -> None:
     """Version 1 recorded no measured angles: they equal the true ones if the sensor was off.
 
@@ -350,30 +282,31 @@ def _measured_of_version_1(arrays: dict[str, np.ndarray], scenario: Mapping[str,
     off = isinstance(sensor, Mapping) and all(
         sensor.get(key, 0.0) == 0.0 for key in ("noise", "rate_noise", "quantisation")
     )
-    for measured, true in zip(_MEASURED, ("eta", "eta_dot"), strict=True):
+    for measured, true in _MEASURED.items():
         if measured not in arrays and true in arrays:
             arrays[measured] = arrays[true] if off else np.full_like(arrays[true], np.nan)
 
 
 def _check_shapes(file: Path, arrays: Mapping[str, np.ndarray]) -> None:
-    count = arrays["t"].shape[0] if arrays["t"].ndim == 1 else -1
-    nv = arrays["joint_names"].shape[0]
-    n = arrays["controlled_joints"].shape[0]
-    expected = {"t": (count,), "diverged": (), "status": ()}
-    expected |= {name: (count, nv) for name in _N_BY_NV}
-    expected |= {name: (count, n) for name in _N_BY_N}
-    expected |= {
-        name: (count, _VEHICLE_WIDTHS.get(name, arrays[name].shape[-1]))
-        for name in VEHICLE_FIELDS
-        if name in arrays
-    }
-    for name, shape in expected.items():
-        if count < 0 or arrays[name].shape != shape:
+    """Every declared array of ``arrays`` has its declared shape, and numbers where it should.
+
+    The sizes come from the arrays: N from ``t``, nv and n from the joint names, nt from
+    ``thrust`` (−1, shown by its name, where that array has the wrong number of dimensions).
+    """
+    lengths = {"N": "t", "nv": "joint_names", "n": "controlled_joints"}
+    dims = {d: arrays[key].shape[0] if arrays[key].ndim == 1 else -1 for d, key in lengths.items()}
+    thrust = arrays.get("thrust")
+    dims["nt"] = thrust.shape[1] if thrust is not None and thrust.ndim == 2 else -1
+    for name, array in RUN_ARRAYS.items():
+        if name not in arrays:
+            continue
+        if arrays[name].shape != array.shape_in(dims):
+            sizes = ", ".join(f"{d} = {v}" for d, v in dims.items() if d != "nt" or v >= 0)
             raise RunRecordError(
-                f"{file}: array {name!r} has shape {arrays[name].shape}, expected {shape} "
-                f"(N = {count}, nv = {nv}, n = {n})"
+                f"{file}: array {name!r} has shape {arrays[name].shape}, expected "
+                f"{array.shape_text_in(dims)} ({sizes})"
             )
-        if name != "status" and arrays[name].dtype.kind not in "biuf":
+        if array.kind != "U" and arrays[name].dtype.kind not in "biuf":
             raise RunRecordError(
                 f"{file}: array {name!r} holds {arrays[name].dtype} values, expected numbers"
             )

@@ -1,7 +1,7 @@
 """The loop's log and what a run keeps of it: every sample, or every K-th and the metric signals.
 
 The compiled loop writes sample k into row ``k % rows`` of a
-:class:`~uvms_dyn.experiment.kernel.RunLog`. With ``record_every = 1`` the log has a row
+:class:`~uvms_dyn.experiment.run_arrays.RunLog`. With ``record_every = 1`` the log has a row
 per sample of the run and *is* the record: nothing is copied. With ``record_every = K > 1``
 the log is a ring of :data:`RING_SAMPLES` rows, and :meth:`Recorder.collect` (called before
 the ring wraps) keeps every K-th sample of every field (the stored record) and every sample of
@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from uvms_dyn.experiment.kernel import RunLog
+from uvms_dyn.experiment.run_arrays import RunSizes, allocate_log
 
 RING_SAMPLES = 4096
 """Rows of the log's ring when the record is decimated."""
@@ -27,16 +27,17 @@ THRUSTER_METRIC_FIELDS = ("thrust", "dp_setpoint")
 """What a vehicle in DP adds (the thrusts, and the set-point the vehicle's errors are from)."""
 
 
-def _log(rows: int, nv: int, n: int, floating: bool, thrusters: int) -> RunLog:
-    # not filled: the loop writes every field of a row (NaN where a controller has no
-    # estimate), and only written rows are read, so pages are touched as the run goes
-    pose, twist = (7, 6) if floating else (0, 0)
-    wrench, setpoint = (6, 7) if thrusters else (0, 0)
-    return RunLog(np.empty(rows), *(np.empty((rows, nv)) for _ in range(4)),
-                  *(np.empty((rows, n)) for _ in range(13)), np.empty((rows, pose)),
-                  np.empty((rows, twist)), np.empty((rows, twist)),
-                  np.empty((rows, thrusters)), np.empty((rows, wrench)),
-                  np.empty((rows, setpoint)))  # fmt: skip
+def metric_fields(floating: bool, thrusters: int) -> tuple[str, ...]:
+    """The log's fields the metrics of a run read, kept at the full rate.
+
+    :data:`METRIC_FIELDS`; on a floating base :data:`VEHICLE_METRIC_FIELDS` too, and with
+    ``thrusters`` at work (a vehicle in DP) :data:`THRUSTER_METRIC_FIELDS`.
+    """
+    return (
+        METRIC_FIELDS
+        + (VEHICLE_METRIC_FIELDS if floating else ())
+        + (THRUSTER_METRIC_FIELDS if thrusters else ())
+    )
 
 
 class Recorder:
@@ -66,13 +67,9 @@ class Recorder:
         thrusters: int = 0,
     ):
         self.record_every = record_every
-        self.metric_fields = (
-            METRIC_FIELDS
-            + (VEHICLE_METRIC_FIELDS if floating else ())
-            + (THRUSTER_METRIC_FIELDS if thrusters else ())
-        )
+        self.metric_fields = metric_fields(floating, thrusters)
         rows = samples if record_every == 1 else min(samples, RING_SAMPLES)
-        self.log = _log(rows, nv, n, floating, thrusters)
+        self.log = allocate_log(RunSizes(rows, nv, n, floating, thrusters))
         self.rows = rows
         self.collected = 0
         self._kept: dict[str, np.ndarray] = {}
