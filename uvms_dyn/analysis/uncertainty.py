@@ -73,6 +73,7 @@ import numpy as np
 
 from uvms_dyn.errors import InputError, RunRecordError, ScenarioError
 from uvms_dyn.experiment.build import build_plant
+from uvms_dyn.experiment.run_arrays import RUN_ARRAYS, RunSizes
 from uvms_dyn.experiment.scenario import Scenario
 from uvms_dyn.plant.dynamics import Plant
 from uvms_dyn.plant.water import ConstantCurrent
@@ -125,6 +126,10 @@ REQUIRED_FIELDS = (
     "H_true", "scenario",
 )  # fmt: skip
 """Fields of a run record (:class:`~uvms_dyn.experiment.record.RunRecord`) that the split reads."""
+_ROWS = tuple(
+    name for name in REQUIRED_FIELDS if name in RUN_ARRAYS and RUN_ARRAYS[name].per_sample
+)
+"""The required arrays with a row per sample, checked against their declared shapes."""
 
 
 @dataclass(frozen=True)
@@ -204,13 +209,13 @@ def record_arrays(record: Any) -> dict[str, Any]:
     t = np.asarray(record.t, dtype=float)
     if t.ndim != 1 or t.size == 0:
         raise RunRecordError(f"{where}: field 't' has shape {t.shape}, expected (N,) with N >= 1")
-    shapes = {"q": nv, "q_dot": nv, "q_ddot": nv, "eta_ddot": n, "U": n, "tau": n, "H_true": n}
-    out["t"] = t
-    for name, width in shapes.items():
+    sizes = RunSizes(t.size, nv, n)
+    for name in _ROWS:
         value = np.asarray(getattr(record, name), dtype=float)
-        if value.shape != (t.size, width):
+        expected = RUN_ARRAYS[name].shape_of(sizes)
+        if value.shape != expected:
             raise RunRecordError(
-                f"{where}: field {name!r} has shape {value.shape}, expected ({t.size}, {width})"
+                f"{where}: field {name!r} has shape {value.shape}, expected {expected}"
             )
         out[name] = value
     return out

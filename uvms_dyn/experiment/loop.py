@@ -25,7 +25,7 @@ integrated state; its dead time is a FIFO of past commands
 (:class:`~uvms_dyn.plant.actuator.DelayLine`). The command sent to joint j is sign_j·U_j,
 so that a positive paper voltage drives the paper angle η_j = sign_j·q_j + offset_j up.
 
-Logged at every controller sample (see :mod:`uvms_dyn.experiment.record`): the true
+Logged at every controller sample (:mod:`uvms_dyn.experiment.run_arrays`): the true
 state, the exact plant acceleration η̈ (ẏ at the sample under the command held over the
 following step, not a difference quotient), the command and the actuator torque,
 H_true = U − η̈ (eq. 4) and the controller's Ĥ, ρ̂, s. The record is the log itself, or
@@ -503,10 +503,10 @@ def _finish(
             interrupted = True
             failure = f"stopped by Ctrl-C while computing the metrics; all {run.count} samples kept"
     arrays = run.recorder.record_arrays(run.count)
+    arrays |= derived_arrays(arrays)
     return RunRecord(
         joint_names=np.array(scenario.arm.model.joint_names),
         controlled_joints=np.array(scenario.arm.controlled),
-        **derived_arrays(arrays),
         diverged=failure is not None and not interrupted,
         status="completed"
         if failure is None

@@ -229,12 +229,8 @@ def derived_arrays(logged: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
     return {"H_true": logged["U"] - logged["eta_ddot"]}
 
 
-def _log_fields() -> Any:
-    """The NamedTuple of the logged arrays, each field's docstring its meaning, unit, shape.
-
-    Made by a function (typed Any): mypy reads a namedtuple's fields from a literal only.
-    """
-    fields = collections.namedtuple("_RunLogFields", names(source=LOGGED), module=__name__)
+def _documented(fields: Any) -> Any:
+    """The namedtuple ``fields`` with each field's docstring its meaning, unit and shape."""
     for index, name in enumerate(fields._fields):
         array = RUN_ARRAYS[name]
         unit = f" [{array.unit}]" if array.unit else ""
@@ -243,7 +239,11 @@ def _log_fields() -> Any:
     return fields
 
 
-_RunLogFields = _log_fields()
+_RunLogFields: Any = _documented(
+    collections.namedtuple("_RunLogFields", names(source=LOGGED), module=__name__)
+)
+"""The logged arrays as a namedtuple (typed Any: mypy reads a namedtuple's fields from a literal
+only, and these are made from the declaration)."""
 
 
 class RunLog(_RunLogFields):

@@ -104,7 +104,7 @@ def run_metrics(run: RunDefinition, arrays: Mapping[str, np.ndarray]) -> dict[st
     Args:
         run: What the run was.
         arrays: The record's arrays ``t``, ``eta``, ``eta_measured``, ``eta_des``,
-            ``eta_ddot``, ``U``, ``H_hat`` (shapes as in :mod:`uvms_dyn.experiment.record`);
+            ``eta_ddot``, ``U``, ``H_hat`` (shapes as in :mod:`uvms_dyn.experiment.run_arrays`);
             on a floating base (``run.setpoint``) also ``vehicle_pose`` (N, 7) and
             ``tool_error`` (N,) [m], which add the base's metrics
             (:mod:`uvms_dyn.metrics.vehicle`); for a vehicle in DP (``run.thruster_limits``)
