@@ -94,7 +94,8 @@ class RunRecord(_RecordArrays):
     path: Path | None = None
 
     def __post_init__(self) -> None:
-        # the loop logs zero-width vehicle arrays on a fixed base: the record holds none
+        # the loop logs zero-width arrays where the run has none (the vehicle's on a fixed
+        # base, the DP's without DP): the record holds None
         for name in _OPTIONAL:
             value = getattr(self, name)
             if value is not None and np.asarray(value).shape[1:] == (0,):
