@@ -69,6 +69,13 @@ def test_steady_state_error_uses_only_the_final_window():
     assert metrics.steady_state_error(t, eta, [10.0], window=7.0)[0] > 1.0
 
 
+def test_final_window_is_the_window_of_the_steady_state_error():
+    t = np.linspace(0.0, 20.0, 2001)
+    assert metrics.final_window(t, 5.0) == (15.0, 20.0)
+    eta = np.where(t < 15.0, 50.0, 10.0 + 0.25)[:, None]  # 0.25 off from t = 15 s on exactly
+    np.testing.assert_allclose(metrics.steady_state_error(t, eta, [10.0], 5.0), [0.25], rtol=1e-12)
+
+
 def test_mate_sde_rmse_of_biased_sine_error():
     t = np.arange(0.0, 100.0, 0.01)
     bias, amplitude = 0.4, 1.5
@@ -131,6 +138,12 @@ def test_voltage_sd_and_sddcv_of_ramp():
         metrics.voltage_sd(volts), [0.03 * np.sqrt((samples**2 - 1) / 12.0)], rtol=1e-12
     )
     np.testing.assert_allclose(metrics.sddcv(volts), [0.0], atol=1e-14)
+
+
+def test_saturated_marks_the_samples_at_each_joints_limit():
+    volts = np.array([[40.0, -10.0], [-40.0, 10.0], [39.9, -10.0 * (1.0 - 1e-13)], [0.0, 12.0]])
+    expected = [[True, True], [True, True], [False, True], [False, True]]
+    np.testing.assert_array_equal(metrics.saturated(volts, [40.0, 10.0]), expected)
 
 
 def test_voltage_metrics_window_and_sample_period():
@@ -203,6 +216,7 @@ UNEVEN_Y = np.zeros((4, 1))
         (lambda: metrics.sde(np.array([[np.nan], [1.0]])), "NaN"),
         (lambda: metrics.window_mask(np.arange(10.0), 20.0, 30.0), "fewer than 2"),
         (lambda: metrics.sddcv(np.zeros((2, 1))), "at least 3"),
+        (lambda: metrics.saturated(np.zeros((5, 2)), [40.0]), "u_max: expected shape"),
         (lambda: metrics.sddcv_rate(np.zeros((5, 1)), 0.0), "sample_period"),
         (
             lambda: metrics.lag_time_xcorr(

@@ -39,6 +39,7 @@ from uvms_dyn.errors import SimulationDiverged
 from uvms_dyn.experiment.build import build_plant, make_controller_for
 from uvms_dyn.experiment.loop import simulate
 from uvms_dyn.experiment.scenario import Scenario, load_scenario, with_duration
+from uvms_dyn.metrics import saturated
 
 SCENARIO = "paper_sine"
 """The scenario of every case."""
@@ -208,7 +209,7 @@ def check(case: Case, duration: float = RUN_DURATION) -> CaseRun:
     limit = preset_params(CONTROLLER, case.preset).joint_values("u_max", voltage.shape[1])
     return CaseRun(
         voltage.std(axis=0), voltage_off.std(axis=0), np.diff(voltage, axis=0).std(axis=0),
-        (np.abs(voltage) >= limit * (1.0 - 1e-12)).mean(axis=0), status,
+        saturated(voltage, limit).mean(axis=0), status,
     )  # fmt: skip
 
 

@@ -9,7 +9,8 @@ Formulas (the paper states none; these are the project's readings):
 
 * Overshoot [deg]: OS = max(0, max_t (η(t) − η_f)·sgn(η_f − η_0)), in degrees, not %.
 * Steady-state error [deg]: mean of |η_f − η(t)| over the last ``window`` seconds
-  (default 5 s); :func:`steady_state_offset` gives |η_f − mean η| over the same window.
+  (default 5 s, :func:`final_window`); :func:`steady_state_offset` gives |η_f − mean η| over
+  the same window.
 * Tracking, with e_k = η_d,k − η_k over a window W: MATE = max |e_k|; SDE = std(e_k)
   (a standard deviation, not an RMS); RMSE = sqrt(mean e_k²).
 * Motion lag time [s], four readings:
@@ -26,7 +27,8 @@ Formulas (the paper states none; these are the project's readings):
   and the onset delay (:func:`onset_delay`) at the start of the motion.
 * Control voltage [V]: SD = std(U_k); SDDCV = std(ΔU_k), ΔU_k = U_k − U_{k−1}, the
   per-sample difference (its value depends on T_s, which a report must state);
-  :func:`sddcv_rate` gives std(ΔU_k/T_s) [V/s].
+  :func:`sddcv_rate` gives std(ΔU_k/T_s) [V/s]; :func:`saturated` marks the samples at the
+  controller's limit, |U_k| >= u_max.
 
 * A floating base (:mod:`uvms_dyn.metrics.vehicle`): the vehicle's position and attitude
   errors from its set-point, and the tool's position error, maximum and RMS.
@@ -62,6 +64,7 @@ from uvms_dyn.metrics.run import (
 )
 from uvms_dyn.metrics.step import (
     StepMetrics,
+    final_window,
     overshoot,
     steady_state_error,
     steady_state_offset,
@@ -85,6 +88,7 @@ from uvms_dyn.metrics.vehicle import (
 from uvms_dyn.metrics.voltage import (
     VoltageMetrics,
     reduced_by,
+    saturated,
     sddcv,
     sddcv_rate,
     voltage_metrics,
@@ -105,6 +109,7 @@ __all__ = [
     "VoltageMetrics",
     "attitude_error",
     "crossing_delay",
+    "final_window",
     "lag_time",
     "lag_time_xcorr",
     "level_crossings",
@@ -117,6 +122,7 @@ __all__ = [
     "reversals",
     "rmse",
     "run_metrics",
+    "saturated",
     "sddcv",
     "sddcv_rate",
     "sde",

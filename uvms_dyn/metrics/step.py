@@ -31,6 +31,15 @@ def overshoot(eta: object, initial: object, target: object) -> np.ndarray:
     return np.maximum(0.0, excess.max(axis=0))
 
 
+def final_window(t: object, window: float) -> tuple[float, float]:
+    """(start, end) [s] of the last ``window`` seconds of the samples ``t`` [s], shape (N,).
+
+    The window of :func:`steady_state_error` and :func:`steady_state_offset`.
+    """
+    times = checked_times(t)
+    return float(times[-1] - window), float(times[-1])
+
+
 def steady_state_error(t: object, eta: object, target: object, window: float = 5.0) -> np.ndarray:
     """Mean absolute error to the target over the last ``window`` seconds [deg], shape (n,).
 
@@ -43,7 +52,7 @@ def steady_state_error(t: object, eta: object, target: object, window: float = 5
     times = checked_times(t)
     angles = checked_samples("eta", eta, times.size)
     goal = checked_per_joint("target", target, angles.shape[1])
-    mask = window_mask(times, times[-1] - window)
+    mask = window_mask(times, *final_window(times, window))
     return np.abs(goal - angles[mask]).mean(axis=0)
 
 
@@ -52,7 +61,7 @@ def steady_state_offset(t: object, eta: object, target: object, window: float = 
     times = checked_times(t)
     angles = checked_samples("eta", eta, times.size)
     goal = checked_per_joint("target", target, angles.shape[1])
-    mask = window_mask(times, times[-1] - window)
+    mask = window_mask(times, *final_window(times, window))
     return np.abs(goal - angles[mask].mean(axis=0))
 
 

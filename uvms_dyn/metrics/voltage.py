@@ -10,7 +10,12 @@ from typing import NamedTuple
 import numpy as np
 
 from uvms_dyn.errors import InputError
-from uvms_dyn.metrics._inputs import checked_samples, checked_times, window_mask
+from uvms_dyn.metrics._inputs import (
+    checked_per_joint,
+    checked_samples,
+    checked_times,
+    window_mask,
+)
 from uvms_dyn.validate import positive
 
 
@@ -30,6 +35,21 @@ def sddcv(voltage: object) -> np.ndarray:
 def sddcv_rate(voltage: object, sample_period: float) -> np.ndarray:
     """SD of the voltage derivative std(ΔU_k/T_s) [V/s], shape (n,)."""
     return sddcv(voltage) / positive("sample_period", sample_period)
+
+
+def saturated(voltage: object, limit: object) -> np.ndarray:
+    """Whether each sample is at its joint's limit, |U_k| >= u_max (to 1e-12 relative).
+
+    Args:
+        voltage: Control voltages U [V], shape (N, n).
+        limit: The controller's limit u_max per joint [V], shape (n,).
+
+    Returns:
+        Boolean mask, shape (N, n).
+    """
+    volts = checked_samples("U", voltage)
+    bound = checked_per_joint("u_max", limit, volts.shape[1])
+    return np.abs(volts) >= bound * (1.0 - 1e-12)
 
 
 def reduced_by(proposed: object, comparison: object) -> np.ndarray:
