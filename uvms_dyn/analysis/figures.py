@@ -5,7 +5,9 @@
   Ĥ, the error against ρ̂, the best-fit sweeps and the eq. 5 terms;
 * :func:`step_responses`, :func:`sine_tracking`, :func:`control_voltages`,
   :func:`uncertainty_estimate` — the figures of ``uvms reproduce``, in the manner of the
-  paper's Figs. 3, 4 and 5, plus H against the controller's Ĥ.
+  paper's Figs. 3, 4 and 5, plus H against the controller's Ĥ: one row per joint, the
+  signal on the left and on the right what the tables measure of it (the error, ΔU,
+  H − Ĥ; :func:`_joint_rows`), the metric window of the run's scenario shaded on both.
 
 matplotlib is imported only inside the functions that draw, so the analysis imports without it.
 """
@@ -13,16 +15,18 @@ matplotlib is imported only inside the functions that draw, so the analysis impo
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from scipy.ndimage import uniform_filter1d
 
 from uvms_dyn.analysis.bounds import BoundsAnalysis
-from uvms_dyn.analysis.uncertainty import GROUPS, TERM_NAMES, TERMS
+from uvms_dyn.analysis.controller import controller_params
+from uvms_dyn.analysis.uncertainty import GROUPS, TERM_NAMES, TERMS, record_scenario
 from uvms_dyn.experiment.record import RunRecord
+from uvms_dyn.metrics import RunDefinition, final_window, saturated
 
 BOUNDS_FIGURES = (
     "bounds_estimate.png",
@@ -197,68 +201,342 @@ def bounds_figures(analysis: BoundsAnalysis, folder: Path) -> list[str]:
     return names
 
 
-def _save(plt: Any, figure: Any, path: Path) -> None:
+class Trace(NamedTuple):
+    """One run's line per joint in one column of a :func:`_joint_rows` figure.
+
+    Attributes:
+        t: Sample times [s], shape (N,).
+        values: One column per joint, in the unit of the column, shape (N, n).
+        labels: Legend label per joint (the run, and the table numbers it gives), length n.
+        style: matplotlib format of the line (``"k:"``, ``"C0-"`` …).
+        marked: The samples drawn as markers on the line (the sample of a metric's extreme,
+            or every saturated sample), boolean, shape (N, n); None for none.
+    """
+
+    t: np.ndarray
+    values: np.ndarray
+    labels: Sequence[str]
+    style: str
+    marked: np.ndarray | None = None
+
+
+ERROR_FLOOR = 1e-3
+"""Bottom of the step figures' logarithmic error axis [deg]: the tables print 3 decimals."""
+
+LIMIT_LABEL = "_u_max"
+"""Label of the ±u_max lines of :func:`control_voltages` (a leading ``_``: not in the legend)."""
+
+LEGEND_LINE = 60
+"""Most characters of legend labels on one line of a :func:`_joint_rows` axis."""
+
+WINDOW_SHADE = "metric window"
+"""``gid`` of the shaded metric window on every axis of a :func:`_joint_rows` figure."""
+
+
+def _joint_rows(
+    plt: Any,
+    joints: Sequence[str],
+    columns: tuple[Sequence[Trace], Sequence[Trace]],
+    ylabels: tuple[str, str],
+    window: tuple[float, float],
+    log_error: bool = False,
+    zoom_values: bool = False,
+) -> tuple[Any, np.ndarray]:
+    """One row per joint: a value column (left) and its error (right), the window shaded.
+
+    The error column is zoomed to what the metrics see: on a linear axis to ±1.15 times the
+    largest |value| inside ``window`` (larger values outside it leave the axis); on a
+    logarithmic one (``log_error``, |values| drawn) it reaches down to :data:`ERROR_FLOOR`.
+    A legend, on one line above the curves, sits on the first row and on every row whose
+    labels differ from the first's.
+
+    Args:
+        plt: matplotlib.pyplot.
+        joints: The joints' names, length n.
+        columns: The traces of the left and of the right column.
+        ylabels: The left and right y labels (a joint's name goes before the left one).
+        window: (start, end) [s] of the metric window, shaded on every axis.
+        log_error: The right column shows |values| on a logarithmic axis.
+        zoom_values: The left column, too, is zoomed to its range inside ``window``.
+
+    Returns:
+        The figure and its axes, shape (n, 2).
+    """
+    figure, axes = plt.subplots(
+        len(joints), 2, figsize=(12, 2.5 * len(joints) + 0.6), squeeze=False, sharex=True
+    )
+    for i, joint in enumerate(joints):
+        for side, (axis, traces) in enumerate(zip(axes[i], columns, strict=True)):
+            axis.axvspan(*window, color="0.9", zorder=0, gid=WINDOW_SHADE)
+            for trace in traces:
+                values = trace.values[:, i]
+                if side == 1 and log_error:
+                    values = np.maximum(np.abs(values), 0.1 * ERROR_FLOOR)
+                (line,) = axis.plot(trace.t, values, trace.style, lw=0.9, label=trace.labels[i])
+                if trace.marked is not None and trace.marked[:, i].any():
+                    where = trace.marked[:, i]
+                    axis.plot(trace.t[where], values[where], "o", ms=5, mfc="none",
+                              color=line.get_color(), gid="marked")  # fmt: skip
+        axes[i, 0].set_ylabel(f"{joint}: {ylabels[0]}")
+        axes[i, 1].set_ylabel(ylabels[1])
+        if zoom_values:
+            _zoom(axes[i, 0], columns[0], i, window, symmetric=False)
+        if log_error:
+            axes[i, 1].set_yscale("log")
+            axes[i, 1].set_ylim(bottom=ERROR_FLOOR)
+        else:
+            _zoom(axes[i, 1], columns[1], i, window, symmetric=True)
+        for axis, traces in zip(axes[i], columns, strict=True):
+            labels = [t.labels[i] for t in traces]
+            if i == 0 or labels != [t.labels[0] for t in traces]:
+                _legend_on_top(axis, labels)
+    for axis in axes[-1]:
+        axis.set_xlabel("t [s]")
+    return figure, axes
+
+
+def _zoom(
+    axis: Any, traces: Sequence[Trace], joint: int, window: tuple[float, float], symmetric: bool
+) -> None:
+    """Set the y range of ``axis`` to the values of joint ``joint`` within ``window``.
+
+    Symmetric: ±1.15 max |value|; else [min, max] widened by a tenth of its span each side.
+    Nothing changes when the window holds no finite values.
+    """
+    inside = np.concatenate(
+        [trace.values[(trace.t >= window[0]) & (trace.t <= window[1]), joint] for trace in traces]
+    )
+    inside = inside[np.isfinite(inside)]
+    if not inside.size:
+        return
+    low, high = float(inside.min()), float(inside.max())
+    if symmetric:
+        peak = 1.15 * max(abs(low), abs(high))
+        low, high = -peak, peak
+    else:
+        margin = 0.1 * (high - low)
+        low, high = low - margin, high + margin
+    if high > low:
+        axis.set_ylim(low, high)
+
+
+def _legend_on_top(axis: Any, labels: Sequence[str]) -> None:
+    """A legend at the top of ``axis`` with room made for it above the curves.
+
+    Short labels share one line; long ones (more than :data:`LEGEND_LINE` characters in
+    all) take a line each.
+    """
+    shown = [label for label in labels if not label.startswith("_")]
+    lines = 1 if sum(len(label) for label in shown) <= LEGEND_LINE else len(shown)
+    room = 0.1 + 0.16 * lines
+    low, high = axis.get_ylim()
+    if axis.get_yscale() == "log":
+        axis.set_ylim(low, high * (high / low) ** room)
+    else:
+        axis.set_ylim(low, high + room * (high - low))
+    columns = len(shown) if lines == 1 else 1
+    axis.legend(fontsize=7, loc="upper right", ncol=max(columns, 1), framealpha=0.85)
+
+
+def _definition(record: RunRecord) -> RunDefinition:
+    """The run definition the record's metrics were computed with (its windows)."""
+    return record_scenario(record).run_definition()
+
+
+def _numbers(label: str, record: RunRecord, shown: Mapping[str, str]) -> list[str]:
+    """Per joint: ``label: `` and the record's metrics of ``shown`` (key → format), as tabled.
+
+    A record without them (a diverged run has no metrics) says where it stopped instead.
+    """
+    lead = f"{label}: " if label else ""
+    n = len(record.controlled_joints)
+    if not all(key in record.metrics for key in shown):
+        return [f"{lead}no metrics, {record.status.split(':')[0]} at {record.t[-1]:.1f} s"] * n
+    return [
+        lead + ", ".join(fmt.format(record.metrics[key][i]) for key, fmt in shown.items())
+        for i in range(n)
+    ]
+
+
+def _save(plt: Any, figure: Any, path: Path, title: str) -> Any:
+    figure.suptitle(title)
     figure.tight_layout()
     figure.savefig(path, dpi=100)
     plt.close(figure)
+    return figure
 
 
-def step_responses(runs: Runs, path: Path, title: str) -> None:
-    """The angles of every joint of each run in one axis (solid, then dashed), cf. Fig. 3."""
-    plt = _pyplot()
-    figure, axis = plt.subplots(figsize=(8, 5))
-    for (label, run), style in zip(runs, ("-", "--"), strict=False):
-        for i, joint in enumerate(run.controlled_joints):
-            axis.plot(run.t, run.eta[:, i], style, lw=1.2, label=f"{joint}, {label}")
-    axis.set_xlabel("t [s]")
-    axis.set_ylabel("joint angle [deg]")
-    axis.set_title(title)
-    axis.legend(fontsize=7, ncol=2)
-    _save(plt, figure, path)
+def _first_peak(values: np.ndarray) -> np.ndarray:
+    """The first sample of each column's largest value, where it is > 0, as a mask.
+
+    Args:
+        values: Shape (N, n).
+
+    Returns:
+        Boolean, shape (N, n), at most one True per column.
+    """
+    peak = np.zeros(values.shape, dtype=bool)
+    first = np.argmax(values, axis=0)
+    columns = np.arange(values.shape[1])
+    peak[first, columns] = values[first, columns] > 0.0
+    return peak
 
 
-def sine_tracking(runs: Runs, path: Path, title: str) -> None:
-    """One axis per joint: the first run's target and every run's angle, cf. Fig. 4."""
-    plt = _pyplot()
-    figure, axes = plt.subplots(2, 2, figsize=(10, 7))
+def _angles(runs: Runs) -> list[Trace]:
+    """The first run's target and every run's measured angle (what the metrics use) [deg]."""
     reference = runs[0][1]
-    for i, (axis, joint) in enumerate(zip(axes.flat, reference.controlled_joints, strict=False)):
-        axis.plot(reference.t, reference.eta_des[:, i], "k:", lw=1.5, label="target")
-        for label, run in runs:
-            axis.plot(run.t, run.eta[:, i], lw=1, label=label)
-        axis.set_title(f"{joint} joint")
-        axis.set_xlabel("t [s]")
-        axis.set_ylabel("angle [deg]")
-    axes[0, 0].legend(fontsize=8)
-    figure.suptitle(title)
-    _save(plt, figure, path)
+    n = len(reference.controlled_joints)
+    return [Trace(reference.t, reference.eta_des, ["target η_d"] * n, "k:")] + [
+        Trace(run.t, run.eta_measured, [label] * n, f"C{k}-") for k, (label, run) in enumerate(runs)
+    ]
 
 
-def control_voltages(runs: Runs, path: Path, title: str) -> None:
-    """One axis per run with the voltages of every joint, cf. Fig. 5."""
+def step_responses(runs: Runs, path: Path, title: str) -> Any:
+    """Each joint's angle and its error |η_f − η| (log axis) beside it, cf. Fig. 3.
+
+    The error axis shows what Tables 2 and 3 measure: the steady-state error is the mean of
+    |η_f − η| over the shaded final window (the scenario's ``metrics.steady_window``), the
+    overshoot the largest excess beyond η_f in the step's direction over the whole run (the
+    circle, where there is one). Angles are the measured ones, which the metrics use.
+
+    Args:
+        runs: (label, record) of the step runs of one scenario, the window from the first.
+        path: The PNG file.
+        title: The figure's title.
+
+    Returns:
+        The figure (saved and closed).
+    """
     plt = _pyplot()
-    figure, axes = plt.subplots(len(runs), 1, figsize=(9, 3.5 * len(runs)), squeeze=False)
-    for axis, (label, run) in zip(axes[:, 0], runs, strict=True):
-        for i, joint in enumerate(run.controlled_joints):
-            axis.plot(run.t, run.U[:, i], lw=0.6, label=str(joint))
-        axis.set_title(f"Control voltages, {label}")
-        axis.set_xlabel("t [s]")
-        axis.set_ylabel("U [V]")
-        axis.legend(fontsize=8, ncol=4)
-    figure.suptitle(title)
-    _save(plt, figure, path)
+    reference = runs[0][1]
+    definition = _definition(reference)
+    shown = {"overshoot_deg": "overshoot {:.3g}°", "steady_state_error_deg": "SSE {:.3g}°"}
+    errors = []
+    for k, (label, run) in enumerate(runs):
+        error = definition.target - run.eta_measured
+        excess = -error * np.sign(definition.target - definition.initial)
+        marked = _first_peak(excess)
+        errors.append(Trace(run.t, error, _numbers(label, run, shown), f"C{k}-", marked))
+    figure, _ = _joint_rows(
+        plt,
+        [str(j) for j in reference.controlled_joints],
+        (_angles(runs), errors),
+        ("angle [deg]", "|η_f − η| [deg]"),
+        final_window(reference.t, definition.steady_window),
+        log_error=True,
+    )
+    return _save(plt, figure, path, f"{title}; shaded: the steady-state window")
 
 
-def uncertainty_estimate(record: RunRecord, path: Path, title: str) -> None:
-    """H_true beside the controller's Ĥ, one axis per joint (a run whose controller has Ĥ)."""
+def sine_tracking(runs: Runs, path: Path, title: str) -> Any:
+    """Each joint's angle and its tracking error η_d − η beside it, cf. Fig. 4.
+
+    The error axis shows what Table 4 measures over the shaded window (the scenario's
+    ``metrics.window``): MATE, the largest |η_d − η| in it (the circle), and SDE, the standard
+    deviation; it is zoomed to the window. Angles are the measured ones, which the metrics use.
+
+    Args:
+        runs: (label, record) of the sinusoid runs, the window from the first.
+        path: The PNG file.
+        title: The figure's title.
+
+    Returns:
+        The figure (saved and closed).
+    """
     plt = _pyplot()
-    figure, axes = plt.subplots(2, 2, figsize=(10, 7))
-    for i, axis in enumerate(axes.flat[: record.H_true.shape[1]]):
-        axis.plot(record.t, record.H_true[:, i], lw=0.5, label="H true = U − η̈")
-        axis.plot(record.t, record.H_hat[:, i], lw=1.2, label="Ĥ (FAT)")
-        axis.set_title(str(record.controlled_joints[i]))
-        axis.set_xlabel("t [s]")
-        axis.set_ylabel("[deg/s² = V]")
-    axes[0, 0].legend(fontsize=8)
-    figure.suptitle(title)
-    _save(plt, figure, path)
+    reference = runs[0][1]
+    start, end = window = _definition(reference).window
+    shown = {"mate_deg": "MATE {:.3g}°", "sde_deg": "SDE {:.3g}°"}
+    errors = []
+    for k, (label, run) in enumerate(runs):
+        error = run.eta_des - run.eta_measured
+        inside = ((run.t >= start) & (run.t <= end))[:, None]
+        marked = _first_peak(np.where(inside, np.abs(error), -np.inf))
+        errors.append(Trace(run.t, error, _numbers(label, run, shown), f"C{k}-", marked))
+    figure, _ = _joint_rows(
+        plt,
+        [str(j) for j in reference.controlled_joints],
+        (_angles(runs), errors),
+        ("angle [deg]", "η_d − η [deg]"),
+        window,
+    )
+    return _save(plt, figure, path, f"{title}; shaded: the metric window")
+
+
+def control_voltages(runs: Runs, path: Path, title: str) -> Any:
+    """Each joint's voltage U with the limits ±u_max, and ΔU beside it, cf. Fig. 5.
+
+    Left: U of every run, its controller's ±u_max dashed and every saturated sample
+    (|U| >= u_max, :func:`~uvms_dyn.metrics.saturated`) circled. Right: the per-sample
+    difference ΔU_k = U_k − U_{k−1}, zoomed to the shaded window (the scenario's
+    ``metrics.window``): Table 5's SD is std(U) and its SDDCV std(ΔU) over that window. The
+    widest ΔU is drawn first, so that a narrower one stays visible on top of it.
+
+    Args:
+        runs: (label, record) of the runs, the window from the first.
+        path: The PNG file.
+        title: The figure's title.
+
+    Returns:
+        The figure (saved and closed).
+    """
+    plt = _pyplot()
+    reference = runs[0][1]
+    start, end = window = _definition(reference).window
+    shown = {"voltage_sd_V": "SD {:.3g} V", "sddcv_V": "SDDCV {:.3g} V"}
+    volts, steps = [], []
+    for k, (label, run) in enumerate(runs):
+        limit = controller_params(run).joint_values("u_max", run.U.shape[1])
+        at_limit = saturated(run.U, limit)
+        shares = [f"{label}: saturated {100 * f:.3g} % of the samples" for f in at_limit.mean(0)]
+        volts.append(Trace(run.t, run.U, shares, f"C{k}-", at_limit))
+        ends = run.t[[0, -1]]
+        for sign in (-1.0, 1.0):
+            bound = np.tile(sign * limit, (2, 1))
+            volts.append(Trace(ends, bound, [LIMIT_LABEL] * len(limit), f"C{k}--"))
+        steps.append(
+            Trace(run.t[1:], np.diff(run.U, axis=0), _numbers(label, run, shown), f"C{k}-")
+        )
+    inside = [s.values[(s.t >= start) & (s.t <= end)] for s in steps]
+    spread = [float(np.std(values)) if values.size else 0.0 for values in inside]
+    figure, _ = _joint_rows(
+        plt,
+        [str(j) for j in reference.controlled_joints],
+        (volts, [steps[k] for k in np.argsort(spread)[::-1]]),
+        ("U [V]", "ΔU per sample [V]"),
+        window,
+    )
+    return _save(plt, figure, path, f"{title}; dashed: ±u_max; shaded: the metric window")
+
+
+def uncertainty_estimate(record: RunRecord, path: Path, title: str) -> Any:
+    """H_true and the controller's Ĥ per joint, and the estimation error H − Ĥ beside it.
+
+    Both are zoomed to the shaded window (the scenario's ``metrics.window``), over which the
+    record's metrics give RMS(Ĥ − H_true); the start-up transient leaves the axes.
+
+    Args:
+        record: A run whose controller reports Ĥ.
+        path: The PNG file.
+        title: The figure's title.
+
+    Returns:
+        The figure (saved and closed).
+    """
+    plt = _pyplot()
+    n = record.H_true.shape[1]
+    values = [
+        Trace(record.t, record.H_true, ["H true = U − η̈"] * n, "C7-"),
+        Trace(record.t, record.H_hat, ["Ĥ"] * n, "C1-"),
+    ]
+    shown = {"H_error_rms": "RMS(H − Ĥ) {:.3g} V"}
+    error = Trace(record.t, record.H_true - record.H_hat, _numbers("", record, shown), "C0-")
+    figure, _ = _joint_rows(
+        plt,
+        [str(j) for j in record.controlled_joints],
+        (values, [error]),
+        ("H [V = deg/s²]", "H − Ĥ [V]"),
+        _definition(record).window,
+        zoom_values=True,
+    )
+    return _save(plt, figure, path, f"{title}; shaded: the metric window")

@@ -150,9 +150,9 @@ def draw_figure(figure: FigureSpec, runs: list[tuple[str, RunRecord]], folder: P
     if figure.kind == "step":
         figures.step_responses(runs, path, f"Step response ({figure.scenario}), cf. Fig. 3")
     elif figure.kind == "sine":
-        figures.sine_tracking(runs, path, "Sinusoid tracking (eq. 32), cf. Fig. 4")
+        figures.sine_tracking(runs, path, f"Sinusoid tracking ({figure.scenario}), cf. Fig. 4")
     elif figure.kind == "voltage":
-        figures.control_voltages(runs, path, "cf. Fig. 5")
+        figures.control_voltages(runs, path, f"Control voltages ({figure.scenario}), cf. Fig. 5")
     else:
         label, record = runs[0]
         if not np.isfinite(record.H_hat).all():
