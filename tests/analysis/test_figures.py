@@ -12,6 +12,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+from tests.support.figures import overlapping_texts
 from uvms_dyn.analysis import figures
 from uvms_dyn.experiment.loop import simulate
 from uvms_dyn.experiment.scenario import load_scenario
@@ -53,7 +54,12 @@ def _lines(axis, gid=None):
 
 
 def _check_rows(figure, joints, window):
-    """One row per joint (value, error), the window shaded on every axis; returns the rows."""
+    """One row per joint (value, error), the window shaded on every axis, no text on another.
+
+    Returns:
+        The axes, shape (joints, 2).
+    """
+    assert overlapping_texts(figure) == []
     axes = np.array(figure.axes).reshape(len(joints), 2)
     for i, joint in enumerate(joints):
         assert axes[i, 0].get_ylabel().startswith(f"{joint}:")

@@ -4,11 +4,11 @@ The report answers the campaign's claims (:mod:`uvms_dyn.campaign.claims`) first
 variant, and how each changes between variants), then lists every paired comparison, every
 interaction of a campaign with variants and, for a Latin-hypercube sweep, the significant rank
 correlations. Figures: per scenario and metric, the paired differences A − B of every
-compared pair of unswept (or nominal) arms, per joint (each sample a dot; the median with
-its 95 % interval as a bar); for a sweep, per scenario, swept controller and swept key,
-every metric's median over the samples against the one-at-a-time or grid values (a list
-value: its mean), per joint, with its 95 % interval as a band and the nominal point's median
-dashed, and every Latin-hypercube run against its value.
+compared pair of unswept (or nominal) arms, per joint (:func:`difference_figure`: a row per
+pair, each sample a dot, the median on its 95 % interval); for a sweep, per scenario, swept
+controller and swept key, every metric's median over the samples against the one-at-a-time
+or grid values (a list value: its mean), per joint, with its 95 % interval as a band and the
+nominal point's median dashed, and every Latin-hypercube run against its value.
 """
 
 from __future__ import annotations
@@ -358,7 +358,7 @@ def write_figures(
         unswept = [p for p in compared if _plain_arm(p.a, designs) and _plain_arm(p.b, designs)]
         for metric in dict.fromkeys(m for _, m, _ in metrics):
             columns = [(c, j) for c, m, j in metrics if m == metric]
-            figure = _differences(plt, rows, unswept or compared, columns, metric, statistics)
+            figure = difference_figure(plt, rows, unswept or compared, columns, metric, statistics)
             if figure is not None:
                 save(figure, f"{scenario}_{metric}_differences.png")
         if sweep is None:
@@ -388,7 +388,7 @@ def write_figures(
     return names
 
 
-def _differences(
+def difference_figure(
     plt: Any,
     rows: Sequence[Mapping[str, Any]],
     pairs: Sequence[Pair],
@@ -396,7 +396,23 @@ def _differences(
     metric: str,
     statistics: Mapping[str, Any],
 ) -> Any:
-    """Paired differences A − B per joint (one panel each), every pair with data side by side."""
+    """Paired differences A − B of one metric: a panel per joint, a row per pair with data.
+
+    In each row every sample's difference is a dot; the median is a circle (filled when
+    p_Holm < alpha) on its BCa interval, a bar with end ticks; the zero line is solid. The
+    pairs are named once, on the first panel's y axis, one line each.
+
+    Args:
+        plt: matplotlib.pyplot.
+        rows: The table rows.
+        pairs: The pairs to draw (those without any paired sample are left out).
+        columns: (column, joint) of the metric's columns, one panel each.
+        metric: The metric's name.
+        statistics: The campaign statistics (its comparisons give the medians and intervals).
+
+    Returns:
+        The figure, or None when no pair has data.
+    """
     values = {
         (pair, column): paired_values(_rows(rows, pair.a), _rows(rows, pair.b), column)
         for pair in pairs
@@ -406,30 +422,37 @@ def _differences(
     if not pairs:
         return None
     intervals = {(c["scenario"], c["a"], c["b"], c["column"]): c for c in statistics["comparisons"]}
-    width = max(3.2, 0.45 * len(pairs) + 1.2)
     figure, axes = plt.subplots(
-        1, len(columns), figsize=(width * len(columns), 4.2), squeeze=False
-    )
+        1, len(columns), figsize=(2.6 * len(columns) + 3.0, 0.42 * len(pairs) + 1.8),
+        squeeze=False, sharey=True,
+    )  # fmt: skip
     jitter = np.random.default_rng(0)
     for axis, (column, joint) in zip(axes[0], columns, strict=True):
         for index, pair in enumerate(pairs):
             a, b = values[pair, column]
             if not a.size:
                 continue
-            difference = a - b
-            x = index + jitter.uniform(-0.15, 0.15, difference.size)
-            axis.plot(x, difference, ".", color="0.55", markersize=4)
+            y = index + jitter.uniform(-0.2, 0.2, a.size)
+            axis.plot(a - b, y, ".", color="0.6", markersize=4, gid="samples")
             found = intervals.get((pair.a.scenario, pair.a.label, pair.b.label, column))
             if found is None:
                 continue
-            median = found["median_difference"]
             low, high = (np.nan if v is None else v for v in found["ci"])
-            axis.errorbar([index], [median], [[median - low], [high - median]], fmt="o", color="C0")
-        axis.axhline(0.0, color="k", linewidth=0.8)
-        axis.set_xticks(range(len(pairs)), [_pair_label(p) for p in pairs], fontsize=6,
-                        rotation=60, ha="right")  # fmt: skip
+            axis.plot([low, high], [index, index], "|-", color="C0", lw=2, ms=9, gid="interval")
+            axis.plot([found["median_difference"]], [index], "o", color="C0", ms=6,
+                      mfc="C0" if found["significant"] else "white", gid="median")  # fmt: skip
+        axis.axvline(0.0, color="k", linewidth=0.8)
         axis.set_title(joint)
-    axes[0][0].set_ylabel(f"{metric} A − B [{UNITS.get(metric, '')}]")
+        axis.set_xlabel(f"A − B [{UNITS.get(metric, '')}]")
+        axis.locator_params(axis="x", nbins=4)
+    axes[0][0].set_yticks(range(len(pairs)), [_pair_label(p) for p in pairs], fontsize=8)
+    axes[0][0].set_ylim(len(pairs) - 0.5, -0.5)
+    confidence, alpha = 100 * statistics["confidence"], statistics["alpha"]
+    figure.suptitle(
+        f"{pairs[0].a.scenario}, {metric}: paired differences A − B (dots: samples; circle and "
+        f"bar: median and {confidence:g} % interval, filled: p_Holm < {alpha:g})",
+        fontsize=9,
+    )
     return figure
 
 
