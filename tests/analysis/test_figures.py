@@ -114,7 +114,10 @@ def test_step_figure_shows_the_error_to_the_target_on_a_log_axis_over_the_final_
         for line, (_, run) in zip(_lines(error), step_runs, strict=True):
             expected = np.maximum(np.abs(target[i] - run.eta_measured[:, i]), 1e-4)
             np.testing.assert_allclose(line.get_ydata(), expected, rtol=1e-15)
-            assert f"SSE {run.metrics['steady_state_error_deg'][i]:.3g}°" in line.get_label()
+            assert (
+                f"steady-state error {run.metrics['steady_state_error_deg'][i]:.3g}°"
+                in line.get_label()
+            )
         overshoots = [run.metrics["overshoot_deg"][i] for _, run in step_runs]
         marks = _lines(error, "marked")
         assert len(marks) == sum(o > 0.0 for o in overshoots)

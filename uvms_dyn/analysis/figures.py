@@ -410,7 +410,10 @@ def step_responses(runs: Runs, path: Path, title: str) -> Any:
     plt = _pyplot()
     reference = runs[0][1]
     definition = _definition(reference)
-    shown = {"overshoot_deg": "overshoot {:.3g}°", "steady_state_error_deg": "SSE {:.3g}°"}
+    shown = {
+        "overshoot_deg": "overshoot {:.3g}°",
+        "steady_state_error_deg": "steady-state error {:.3g}°",
+    }
     errors = []
     for k, (label, run) in enumerate(runs):
         error = definition.target - run.eta_measured
