@@ -247,8 +247,8 @@ def _joint_rows(
     The error column is zoomed to what the metrics see: on a linear axis to ±1.15 times the
     largest |value| inside ``window`` (larger values outside it leave the axis); on a
     logarithmic one (``log_error``, |values| drawn) it reaches down to :data:`ERROR_FLOOR`.
-    A legend, on one line above the curves, sits on the first row and on every row whose
-    labels differ from the first's.
+    A legend above the curves (:func:`_legend_on_top`) sits on the first row and on every row
+    whose labels differ from the first's.
 
     Args:
         plt: matplotlib.pyplot.
