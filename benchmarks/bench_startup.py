@@ -6,7 +6,9 @@ Printed, in one run on this machine under its current load (shown), each figure 
 * **whole processes, side by side**: an empty interpreter, ``import numpy``, ``import
   pinocchio, numba``, the same plus numba's first dispatch (a trivial cached kernel: numba
   builds its compiler target on the first call of any compiled function, whether it then
-  compiles or loads from the cache), and the whole ``uvms run`` (the start-up target is <= 0.9 s);
+  compiles or loads from the cache), and the whole ``uvms run`` (the start-up target is <= 0.9 s),
+  also with the interpreter's shutdown collecting every object (``uvms_dyn.cli.console``
+  freezes them instead);
 * **inside one ``uvms run``** (a fresh process, timed where the time goes): the imports
   before numba's, numba's import, the package's imports, then every first dispatch of a
   compiled entry point (the first one carries numba's target set-up), and the rest of the
@@ -51,7 +53,10 @@ PROCESSES = {
     "import numpy": "import numpy",
     "import pinocchio, numba": "import pinocchio, numba",
     "... + numba's first dispatch": "import pinocchio, numba, trivial; trivial.trivial(1.0)",
-    "uvms run (whole)": f"from uvms_dyn.cli import main; main({RUN!r})",
+    "uvms run (whole)": f"import sys; sys.argv[1:] = {RUN!r}; from uvms_dyn.cli import console; "
+    "console()",
+    "uvms run, shutdown collecting": f"import gc; gc.freeze = lambda: None; import sys; "
+    f"sys.argv[1:] = {RUN!r}; from uvms_dyn.cli import console; console()",
 }
 """Whole processes: label → the Python source one fresh interpreter runs."""
 

@@ -16,11 +16,15 @@ that runs out) into a one-line message on stderr and exit status 2, prints each
 wherever it comes, into one line and exit status 130; anything else is a bug and keeps its
 traceback. Ctrl-C works even when the parent process ignores SIGINT: :func:`main` restores
 Python's handler first.
+
+The ``uvms`` executable (and ``python -m uvms_dyn.cli``) is :func:`console`: :func:`main`, then
+an exit that leaves the objects alive to the process's end (:func:`console`).
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import signal
 import sys
 import warnings
@@ -89,3 +93,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         return INTERRUPTED
     finally:
         warnings.showwarning = previous
+
+
+def console() -> NoReturn:
+    """The ``uvms`` executable: exit with :func:`main`'s status.
+
+    Before it exits, the objects alive are frozen (``gc.freeze``), so that the interpreter's
+    shutdown does not collect them: after a command that loaded numba's kernels (some 130 000
+    objects) that collection cost about 0.5 s of the process (``benchmarks/bench_startup.py``
+    shows the whole process with and without it). Files and streams are closed and flushed as
+    in any exit; only the memory the process is about to give back is left alone.
+    """
+    status = main()
+    gc.freeze()
+    sys.exit(status)
