@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from uvms_dyn.campaign import load_campaign
+from uvms_dyn.campaign.campaign import Perturbation, Sweep
 from uvms_dyn.campaign.draws import draw, sample_seed, sweep_points
 from uvms_dyn.campaign.plan import Arm, pairs, tasks
-from uvms_dyn.campaign.schema import Perturbation, Sweep
 
 RELATIVE = Perturbation("actuator.deadband", "relative", 0.2, None, (3.0, 5.0), True)
 VECTOR = Perturbation("water.current.velocity", "normal", [0.1, 0.0, 0.0], [0.05, 0.05, 0.0],

@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from uvms_dyn.campaign.campaign import Claim
 from uvms_dyn.campaign.claims import change, evaluate_claims, evaluate_interactions
 from uvms_dyn.campaign.plan import Arm, Interaction, Pair
-from uvms_dyn.campaign.schema import Claim
 from uvms_dyn.campaign.statistics import (
     campaign_statistics,
     compare_interaction,

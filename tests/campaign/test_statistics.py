@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from uvms_dyn.campaign.campaign import Claim
 from uvms_dyn.campaign.claims import evaluate_claims, paper_reduction, verdict
 from uvms_dyn.campaign.plan import Arm, Pair
-from uvms_dyn.campaign.schema import Claim
 from uvms_dyn.campaign.statistics import (
     campaign_statistics,
     compare_paired,

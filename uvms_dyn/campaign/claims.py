@@ -1,6 +1,6 @@
 """Whether the paper's claims hold on the testbed: a verdict per claim, metric and joint.
 
-A claim (:class:`~uvms_dyn.campaign.schema.Claim`) says controller A (``lower``) has a lower
+A claim (:class:`~uvms_dyn.campaign.campaign.Claim`) says controller A (``lower``) has a lower
 metric than controller B (``than``) on every controlled joint of a scenario (a vehicle
 metric: on the vehicle). Its test is the paired comparison of A and B the campaign makes
 anyway (:func:`~uvms_dyn.campaign.statistics.campaign_statistics`: differences A − B,
@@ -33,9 +33,9 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from uvms_dyn.campaign.campaign import PAPER_METRICS, Claim
 from uvms_dyn.campaign.evaluation import VEHICLE, VEHICLE_UNITS
 from uvms_dyn.campaign.plan import Arm
-from uvms_dyn.campaign.schema import PAPER_METRICS, Claim
 from uvms_dyn.paper import paper_data
 
 VERDICTS = ("holds", "reversed", "not shown", "no data")

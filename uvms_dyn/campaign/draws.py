@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from scipy.stats import qmc
 
-from uvms_dyn.campaign.schema import Campaign, Perturbation, Sweep
+from uvms_dyn.campaign.campaign import Campaign, Perturbation, Sweep
 
 _SWEEP_STREAM = zlib.crc32(b"sweep")
 

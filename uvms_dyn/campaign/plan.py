@@ -3,7 +3,7 @@
 A task is one (scenario[, variant], sample, controller[, sweep point]) run. Its key is
 ``<campaign hash>-<scenario>[-<variant>]-s<sample>-<controller>[-p<point>]``, where the
 campaign hash covers every value that decides a run's result (see
-:meth:`~uvms_dyn.campaign.schema.Campaign.to_mapping`), so a stored row is reused only
+:meth:`~uvms_dyn.campaign.campaign.Campaign.to_mapping`), so a stored row is reused only
 for the very same run. A controller the sweep does not change (a sweep over another
 controller's options) runs once per sample, without a sweep point.
 
@@ -34,9 +34,10 @@ from typing import Any, NamedTuple
 
 from uvms_dyn import assets
 from uvms_dyn.campaign import adapter, draws
+from uvms_dyn.campaign.campaign import Campaign
 from uvms_dyn.campaign.engine import WALL_TIME, Task
 from uvms_dyn.campaign.evaluation import UNITS, VEHICLE, VEHICLE_UNITS, RunTask
-from uvms_dyn.campaign.schema import Campaign, ControllerSpec
+from uvms_dyn.experiment.controller_spec import ControllerSpec
 
 IDENTITY = ("scenario", "variant", "sweep_point", "sample", "controller")
 """The columns that name a run (``variant`` only in a campaign with variants)."""

@@ -22,9 +22,9 @@ from typing import Any
 
 import numpy as np
 
+from uvms_dyn.campaign.campaign import Campaign
 from uvms_dyn.campaign.evaluation import UNITS, VEHICLE_UNITS
 from uvms_dyn.campaign.plan import Arm, Pair
-from uvms_dyn.campaign.schema import Campaign
 from uvms_dyn.campaign.statistics import paired_values
 
 FIGURES = "figures"

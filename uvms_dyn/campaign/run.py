@@ -19,10 +19,11 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 from uvms_dyn.campaign import adapter, plan, report
+from uvms_dyn.campaign.campaign import Campaign
 from uvms_dyn.campaign.claims import evaluate_claims, evaluate_interactions
 from uvms_dyn.campaign.engine import Tally, dask_client, run_tasks
 from uvms_dyn.campaign.evaluation import evaluate_run
-from uvms_dyn.campaign.schema import Campaign, load_campaign
+from uvms_dyn.campaign.schema import load_campaign
 from uvms_dyn.campaign.statistics import RESAMPLES, campaign_statistics, rank_correlations
 from uvms_dyn.campaign.store import ResultStore
 from uvms_dyn.errors import CampaignInterrupted
