@@ -25,8 +25,9 @@ import pinocchio as pin
 import scipy.linalg
 
 from uvms_dyn import load_arm
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.actuator import ActuatorBank
-from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
+from uvms_dyn.plant.dynamics import Plant
 from uvms_dyn.plant.integrate import rk4_step
 
 STEP = 1e-3  # plant step [s]

@@ -37,9 +37,10 @@ import pinocchio as pin
 from numba import njit
 
 from uvms_dyn import load_arm
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.actuator import ActuatorBank
 from uvms_dyn.plant.compiled import CompiledPlant
-from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
+from uvms_dyn.plant.dynamics import Plant
 from uvms_dyn.plant.integrate import rk4_step, rosenbrock_step
 from uvms_dyn.plant.kernels import rigid
 from uvms_dyn.plant.kernels.actuator import actuator_into

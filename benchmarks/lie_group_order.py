@@ -26,9 +26,10 @@ import numpy as np
 import pinocchio as pin
 
 from uvms_dyn import load_arm
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.actuator import ActuatorBank
 from uvms_dyn.plant.compiled import CompiledPlant
-from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
+from uvms_dyn.plant.dynamics import Plant
 
 PERIOD = 0.02
 STEPS = (0.005, 0.0025, 0.00125, 0.000625)

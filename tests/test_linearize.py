@@ -13,8 +13,9 @@ from uvms_dyn import load_arm
 from uvms_dyn.analysis.joint_loops import sampled_with_delays, siso_margins
 from uvms_dyn.assets import shipped_arms
 from uvms_dyn.errors import InputError, OptionalDependencyError
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.actuator import ActuatorBank
-from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
+from uvms_dyn.plant.dynamics import Plant
 from uvms_dyn.testing import random_states
 
 control = pytest.importorskip("control")

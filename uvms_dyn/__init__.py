@@ -51,7 +51,7 @@ _LAZY = {
     "ArmModel": "uvms_dyn.plant.arm",
     "load_arm": "uvms_dyn.plant.urdf",
     "Plant": "uvms_dyn.plant.dynamics",
-    "ActuatedPlant": "uvms_dyn.plant.dynamics",
+    "ActuatedPlant": "uvms_dyn.plant.actuated",
     "ActuatorBank": "uvms_dyn.plant.actuator",
     "Water": "uvms_dyn.plant.water",
     "make_current": "uvms_dyn.plant.water",

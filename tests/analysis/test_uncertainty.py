@@ -20,8 +20,9 @@ from uvms_dyn.assets import SCENARIO_DIR
 from uvms_dyn.errors import RunRecordError
 from uvms_dyn.experiment.loop import simulate
 from uvms_dyn.experiment.scenario import load_scenario, with_duration
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.actuator import ActuatorBank
-from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
+from uvms_dyn.plant.dynamics import Plant
 from uvms_dyn.plant.water import ConstantCurrent, Water
 
 SHIPPED = sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))

@@ -9,8 +9,9 @@ import pytest
 
 from tests.support.reference_plant import arm_by_name, random_state
 from uvms_dyn.errors import InputError
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.actuator import ACTUATOR_MODELS, ActuatorBank, ActuatorParams
-from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
+from uvms_dyn.plant.dynamics import Plant
 from uvms_dyn.plant.integrate import rk4_step
 
 STEP = 1e-3

@@ -16,9 +16,10 @@ import pytest
 
 from tests.support.tables import assert_close, assert_rigid_terms_match, dry_tables
 from tests.support.vehicles import SYSTEMS, run_compiled, system_by_name
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.actuator import ActuatorBank
 from uvms_dyn.plant.compiled import CompiledPlant
-from uvms_dyn.plant.dynamics import ActuatedPlant, Plant, chain_layout
+from uvms_dyn.plant.dynamics import Plant, chain_layout
 from uvms_dyn.plant.integrate import rk4_step, rosenbrock_step
 from uvms_dyn.plant.kernels import plant as plant_kernels
 from uvms_dyn.plant.kernels.kinematics import chain_kinematics

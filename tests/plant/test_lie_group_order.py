@@ -15,9 +15,10 @@ import pinocchio as pin
 import pytest
 
 from uvms_dyn import load_arm
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.actuator import ActuatorBank
 from uvms_dyn.plant.compiled import CompiledPlant
-from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
+from uvms_dyn.plant.dynamics import Plant
 
 PERIOD = 0.02
 

@@ -12,9 +12,10 @@ from lxml import etree
 
 from tests.support.reference_plant import ARM_NAMES, arm_by_name, random_state, without_drag
 from uvms_dyn.errors import InputError
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.actuator import ActuatorBank
 from uvms_dyn.plant.compiled import CompiledPlant
-from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
+from uvms_dyn.plant.dynamics import Plant
 from uvms_dyn.plant.hydro import HYDRO_PARAMETERS, override_link
 from uvms_dyn.plant.payload import PAYLOAD_LINK, Payload, default_link
 

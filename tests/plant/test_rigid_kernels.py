@@ -13,9 +13,10 @@ from tests.support.tables import assert_close, assert_rigid_terms_match, dry_tab
 from uvms_dyn.experiment.build import build_plant
 from uvms_dyn.experiment.loop import simulate
 from uvms_dyn.experiment.scenario import load_scenario, with_duration
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.actuator import ActuatorBank, DelayLine
 from uvms_dyn.plant.compiled import CompiledPlant
-from uvms_dyn.plant.dynamics import ActuatedPlant, Plant, chain_layout
+from uvms_dyn.plant.dynamics import Plant, chain_layout
 from uvms_dyn.plant.integrate import rk4_step, rosenbrock_step
 from uvms_dyn.plant.kernels import plant as plant_kernels
 from uvms_dyn.plant.kernels import rigid

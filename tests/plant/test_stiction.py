@@ -13,9 +13,10 @@ from scipy.optimize import brentq
 from tests.support.reference_plant import arm_by_name
 from tests.support.urdf_variants import variant
 from uvms_dyn.errors import InputError
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.actuator import ActuatorBank, ActuatorParams
 from uvms_dyn.plant.compiled import CompiledPlant
-from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
+from uvms_dyn.plant.dynamics import Plant
 from uvms_dyn.plant.integrate import rosenbrock_step
 from uvms_dyn.plant.urdf import load_arm
 

@@ -14,8 +14,9 @@ import pytest
 from uvms_dyn import load_arm
 from uvms_dyn.assets import SCENARIO_DIR
 from uvms_dyn.experiment.scenario import load_scenario
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.actuator import ActuatorBank
-from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
+from uvms_dyn.plant.dynamics import Plant
 
 #: |λh| where RK4's stability region meets the negative real axis.
 RK4_REAL_LIMIT = 2.785

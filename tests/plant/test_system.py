@@ -11,9 +11,10 @@ import pytest
 
 from tests.support.vehicles import BARE_BASE, system_by_name
 from uvms_dyn import ModelError, load_arm
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.actuator import ACTUATOR_MODELS, ActuatorBank
 from uvms_dyn.plant.compiled import CompiledPlant
-from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
+from uvms_dyn.plant.dynamics import Plant
 from uvms_dyn.plant.kernels.actuator import ACTUATOR_WIDTH
 from uvms_dyn.plant.system import lone_vehicle, mount_arm
 from uvms_dyn.plant.water import Water

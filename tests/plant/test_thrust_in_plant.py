@@ -6,9 +6,10 @@ import numpy as np
 import pinocchio as pin
 
 from uvms_dyn import load_arm
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.actuator import ActuatorBank
 from uvms_dyn.plant.compiled import CompiledPlant
-from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
+from uvms_dyn.plant.dynamics import Plant
 from uvms_dyn.plant.thrusters import ThrusterBank
 
 

@@ -168,9 +168,9 @@ def run_compiled(plant, q0, v0, step, seconds, substeps=10, torque=None):
     Returns:
         (times [s], shape (N,); states y = [q, v, x_act], shape (N, size)), the start included.
     """
+    from uvms_dyn.plant.actuated import ActuatedPlant
     from uvms_dyn.plant.actuator import ActuatorBank
     from uvms_dyn.plant.compiled import CompiledPlant
-    from uvms_dyn.plant.dynamics import ActuatedPlant
 
     bank = ActuatorBank(plant.arm, step, "ideal")
     actuated = ActuatedPlant(plant, bank)

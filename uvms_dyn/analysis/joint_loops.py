@@ -5,7 +5,7 @@ The loop as the simulator runs it (:mod:`uvms_dyn.experiment.loop`), linearized 
 
     controller (discrete, Ts)  →  ZOH  →  dead time  →  actuated plant  →  sample η, η̇
 
-* the plant: :meth:`ActuatedPlant.linearize <uvms_dyn.plant.dynamics.ActuatedPlant.linearize>`
+* the plant: :meth:`ActuatedPlant.linearize <uvms_dyn.plant.actuated.ActuatedPlant.linearize>`
   at the point (continuous A, B), its outputs in the paper's units, η = sign·degrees(q) and
   η̇ = sign·degrees(q̇) of every joint, its inputs sign·U (:func:`plant_body`);
 * joint j's dead time T_d,j = d·Ts + r (d whole samples, 0 <= r < Ts) at its input: the
@@ -64,7 +64,7 @@ from uvms_control.asmc_pid_fat import AsmcPidFat
 from uvms_dyn.analysis.linear_law import LinearLaw, linear_law
 from uvms_dyn.analysis.operating_point import OperatingPoint, operating_point
 from uvms_dyn.experiment.scenario import Scenario
-from uvms_dyn.plant.dynamics import ActuatedPlant
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.linearize import import_control
 
 PADE_ORDER = 8

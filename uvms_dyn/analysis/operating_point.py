@@ -22,7 +22,7 @@ import numpy as np
 
 from uvms_dyn.errors import InputError
 from uvms_dyn.experiment.scenario import Scenario
-from uvms_dyn.plant.dynamics import ActuatedPlant
+from uvms_dyn.plant.actuated import ActuatedPlant
 
 BISECTIONS = 80
 """Halvings of [−U_max, U_max] in the search for U* (resolution 2·U_max/2⁸⁰)."""

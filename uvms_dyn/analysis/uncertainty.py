@@ -241,7 +241,7 @@ def decompose(record: Any, plant: Any | None = None) -> Decomposition:
 
     Args:
         record: The run (:class:`~uvms_dyn.experiment.record.RunRecord`, possibly partial).
-        plant: The :class:`~uvms_dyn.plant.dynamics.ActuatedPlant` the run was simulated
+        plant: The :class:`~uvms_dyn.plant.actuated.ActuatedPlant` the run was simulated
             with; default :func:`~uvms_dyn.experiment.build.build_plant` of the record's scenario
             (pass it when the run used a plant the scenario cannot describe).
 

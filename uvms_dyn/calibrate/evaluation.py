@@ -28,8 +28,8 @@ from uvms_dyn.experiment.build import build_plant
 from uvms_dyn.experiment.loop import simulate
 from uvms_dyn.experiment.overrides import portable_override, portable_value
 from uvms_dyn.experiment.scenario import Scenario, load_scenario
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.actuator import ActuatorBank
-from uvms_dyn.plant.dynamics import ActuatedPlant
 
 JointValues = tuple[tuple[str, tuple[tuple[str, float], ...]], ...]
 """Per joint name, (actuator field, value) pairs."""

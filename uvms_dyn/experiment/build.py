@@ -22,8 +22,9 @@ from uvms_dyn.errors import ControllerError, InputError, ScenarioError
 from uvms_dyn.experiment.controller_spec import resolve_controller
 from uvms_dyn.experiment.oracle import PaperUnitsPlant
 from uvms_dyn.experiment.scenario import Scenario
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.actuator import ActuatorBank
-from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
+from uvms_dyn.plant.dynamics import Plant
 from uvms_dyn.plant.system import replace_vehicle
 from uvms_dyn.plant.thrusters import ThrusterBank
 

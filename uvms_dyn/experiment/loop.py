@@ -70,8 +70,8 @@ from uvms_dyn.experiment.reference import SineReference, StepReference
 from uvms_dyn.experiment.scenario import Scenario
 from uvms_dyn.experiment.sensor import Sensor
 from uvms_dyn.metrics import run_metrics
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.compiled import CompiledPlant
-from uvms_dyn.plant.dynamics import ActuatedPlant
 from uvms_dyn.plant.system import tool_positions
 
 Observer = Callable[..., None]

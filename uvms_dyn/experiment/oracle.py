@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from uvms_dyn.experiment.scenario import Scenario
-from uvms_dyn.plant.dynamics import ActuatedPlant
+from uvms_dyn.plant.actuated import ActuatedPlant
 
 
 class PaperUnitsPlant:

@@ -1,6 +1,6 @@
 """The actuated plant as compiled kernels: no Pinocchio call per evaluation.
 
-:class:`CompiledPlant` packs an :class:`~uvms_dyn.plant.dynamics.ActuatedPlant` once
+:class:`CompiledPlant` packs an :class:`~uvms_dyn.plant.actuated.ActuatedPlant` once
 (its kinematic tree, hydrodynamic links and actuators, plus the rigid-body tables of
 :func:`uvms_dyn.plant.rigid.rigid_tables`) and calls
 :mod:`uvms_dyn.plant.kernels.plant` (ẏ) and :mod:`uvms_dyn.plant.kernels.advance`
@@ -21,8 +21,8 @@ from typing import NamedTuple
 import numpy as np
 
 from uvms_dyn.errors import InputError
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.actuator import DelayLine
-from uvms_dyn.plant.dynamics import ActuatedPlant
 from uvms_dyn.plant.kernels import advance as advance_kernels
 from uvms_dyn.plant.kernels import plant as plant_kernels
 from uvms_dyn.plant.rigid import rigid_tables

@@ -3,7 +3,7 @@
 The derivative is any callable ``derivative(t, y, *args) -> ẏ`` with y and ẏ
 float64 vectors of the same shape (n,); extra arguments (e.g. the delayed actuator
 command, held over the step) are passed unchanged to all stages. For the arm,
-:meth:`uvms_dyn.plant.dynamics.ActuatedPlant.derivative` is such a callable. These
+:meth:`uvms_dyn.plant.actuated.ActuatedPlant.derivative` is such a callable. These
 are the validated Python references of the compiled plant steps in
 :mod:`uvms_dyn.plant.kernels.advance`; the RK4 stage combinations run compiled
 (:func:`uvms_dyn.plant.kernels.integrate.axpy`,
@@ -32,7 +32,7 @@ matrix M, shape (m, m), and the damping D, shape (m,), of the velocity rows v = 
 
 Project = Callable[[np.ndarray], np.ndarray]
 """``normalise(y) -> y``: the projection after a step of a state on an embedding (the vehicle's
-quaternion divided by its norm: :meth:`uvms_dyn.plant.dynamics.ActuatedPlant.normalise`)."""
+quaternion divided by its norm: :meth:`uvms_dyn.plant.actuated.ActuatedPlant.normalise`)."""
 
 
 def rk4_step(

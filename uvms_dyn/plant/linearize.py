@@ -1,7 +1,7 @@
 """The actuated plant linearized about a point: ẏ ≈ A (y − y*) + B (U − U*), continuous time.
 
 Fixed base only (a floating base is refused by :meth:`ActuatedPlant.linearize
-<uvms_dyn.plant.dynamics.ActuatedPlant.linearize>`). State y = [q, v, x_act] (na joints each:
+<uvms_dyn.plant.actuated.ActuatedPlant.linearize>`). State y = [q, v, x_act] (na joints each:
 [rad | m], [rad/s | m/s] and the actuators' state, :mod:`uvms_dyn.plant.actuator`), input U the
 delayed command voltages [V], shape (na,). With M = M_RB + M_A the TOTAL mass matrix (rigid plus
 added, as the plant assembles it), a = M⁻¹(τ_act − b) the acceleration at the point and
@@ -204,7 +204,7 @@ def linearize(
     """The linearization of a fixed-base actuated plant at (y*, U*, t) (module docstring).
 
     Arguments are trusted (:meth:`ActuatedPlant.linearize
-    <uvms_dyn.plant.dynamics.ActuatedPlant.linearize>` validates them).
+    <uvms_dyn.plant.actuated.ActuatedPlant.linearize>` validates them).
 
     Args:
         model: The plant's Pinocchio model (nq = nv = na), gravity the water's.

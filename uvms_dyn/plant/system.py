@@ -263,7 +263,7 @@ def lone_vehicle(vehicle: Vehicle, water: Water | None = None) -> ArmModel:
     (nq = 7, nv = 6); no joints, no hydrodynamic links of an arm (the vehicle's own
     hydrodynamics are its row of the plant's table). A :class:`~uvms_dyn.plant.dynamics.Plant`
     of it is the vehicle's Fossen model M ν̇ + C(ν)ν + D(ν)ν + g(η) = τ; an
-    :class:`~uvms_dyn.plant.dynamics.ActuatedPlant` of it has no actuator state.
+    :class:`~uvms_dyn.plant.actuated.ActuatedPlant` of it has no actuator state.
 
     Args:
         vehicle: The vehicle.

@@ -17,9 +17,10 @@ from typing import NamedTuple
 
 import numpy as np
 
+from uvms_dyn.plant.actuated import ActuatedPlant
 from uvms_dyn.plant.actuator import ActuatorBank
 from uvms_dyn.plant.arm import ArmModel
-from uvms_dyn.plant.dynamics import ActuatedPlant, Plant
+from uvms_dyn.plant.dynamics import Plant
 
 #: Most derivative evaluations a free motion may take.
 MAX_EVALUATIONS = 400_000
