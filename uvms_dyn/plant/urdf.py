@@ -1,8 +1,8 @@
 """The URDF reader: a URDF with underwater extension elements → a validated :class:`ArmModel`.
 
-:func:`load_arm` reads the file with lxml (for line numbers), checks and normalises its
-standard part and builds the Pinocchio model and geometry from it
-(:mod:`uvms_dyn.plant.urdf_model`: continuous joints become unbounded revolute joints,
+:func:`load_arm` reads the file with lxml (for line numbers), checks its standard part
+(:mod:`uvms_dyn.plant.urdf_xml`), normalises it and builds the Pinocchio model and geometry
+from it (:mod:`uvms_dyn.plant.urdf_model`: continuous joints become unbounded revolute joints,
 massless frames are merged, doubtful inertias and limits are warnings), then reads the
 extension elements (top-level children of ``<robot>``; Pinocchio and yourdfpy ignore them):
 
@@ -47,15 +47,13 @@ from uvms_dyn.plant.hydro import (
     strip_added_mass,
 )
 from uvms_dyn.plant.system import mount_arm
-from uvms_dyn.plant.urdf_model import (
+from uvms_dyn.plant.urdf_model import build_models, check_moving_bodies, normalise
+from uvms_dyn.plant.urdf_xml import (
     ExtensionSchema,
     UrdfReader,
-    build_models,
     check_extension,
-    check_moving_bodies,
     check_standard,
     link_masses,
-    normalise,
     parse_xml,
 )
 from uvms_dyn.plant.vehicle_urdf import load_vehicle
@@ -86,7 +84,7 @@ ACTUATOR_ATTRIBUTES = (
     ("friction", "stribeck_speed", "stribeck_speed", False),
 )
 
-#: The arm's extension elements (checked by :func:`~uvms_dyn.plant.urdf_model.check_extension`).
+#: The arm's extension elements (checked by :func:`~uvms_dyn.plant.urdf_xml.check_extension`).
 EXTENSION_SCHEMA: ExtensionSchema = {
     "hydro_environment": ({}, ("fluid", "gravity", "current")),
     "fluid": ({"density": 1, "kinematic_viscosity": 1}, ()),

@@ -52,10 +52,10 @@ import pinocchio as pin
 from lxml import etree
 
 from uvms_dyn.errors import InputError, ModelError
-from uvms_dyn.plant.urdf_model import (
+from uvms_dyn.plant.urdf_model import captured_output
+from uvms_dyn.plant.urdf_xml import (
     ExtensionSchema,
     UrdfReader,
-    captured_output,
     check_extension,
     check_standard,
     parse_xml,
@@ -77,7 +77,7 @@ from uvms_dyn.plant.vehicle import (
 _THRUSTER_FIELDS = {"xyz": "position", "min": "f_min", "max": "f_max"}
 
 #: The ``<vehicle_extension>`` and its children (the format of
-#: :data:`~uvms_dyn.plant.urdf_model.ExtensionSchema`).
+#: :data:`~uvms_dyn.plant.urdf_xml.ExtensionSchema`).
 VEHICLE_SCHEMA: ExtensionSchema = {
     "vehicle_extension": (
         {}, ("added_mass", "damping", "buoyancy", "thruster", "passive", "mount")

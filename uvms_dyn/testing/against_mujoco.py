@@ -35,13 +35,8 @@ import pinocchio as pin
 from uvms_dyn.errors import UvmsWarning
 from uvms_dyn.plant.arm import ArmModel
 from uvms_dyn.plant.dynamics import Plant
-from uvms_dyn.plant.urdf_model import (
-    UrdfReader,
-    captured_output,
-    link_masses,
-    normalise,
-    parse_xml,
-)
+from uvms_dyn.plant.urdf_model import captured_output, normalise
+from uvms_dyn.plant.urdf_xml import UrdfReader, link_masses, parse_xml
 from uvms_dyn.testing.report import Identity, identity, not_run, relative
 
 #: The rows on a fixed base and on a floating one.
