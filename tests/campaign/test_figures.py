@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from tests.support.figures import overlapping_texts
+from uvms_dyn.campaign.figures import difference_figure
 from uvms_dyn.campaign.plan import Arm, Pair
-from uvms_dyn.campaign.report import difference_figure
 from uvms_dyn.campaign.statistics import campaign_statistics
 
 matplotlib.use("Agg")

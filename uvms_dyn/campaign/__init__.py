@@ -7,8 +7,9 @@ One module per concept: :mod:`~uvms_dyn.campaign.campaign` (the campaign as data
 door to the experiment wing), :mod:`~uvms_dyn.campaign.evaluation` (one run → one
 row), :mod:`~uvms_dyn.campaign.engine` (any picklable evaluation on Dask),
 :mod:`~uvms_dyn.campaign.store` (resumable rows and tables),
-:mod:`~uvms_dyn.campaign.statistics` (paired tests) and
-:mod:`~uvms_dyn.campaign.report`; :func:`run_campaign` joins them.
+:mod:`~uvms_dyn.campaign.statistics` (paired tests),
+:mod:`~uvms_dyn.campaign.report` (``statistics.json``, ``report.md``) and
+:mod:`~uvms_dyn.campaign.figures`; :func:`run_campaign` joins them.
 """
 
 from uvms_dyn.campaign.campaign import Campaign

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 from uvms_dyn.campaign import adapter, plan, report
+from uvms_dyn.campaign import figures as campaign_figures
 from uvms_dyn.campaign.campaign import Campaign
 from uvms_dyn.campaign.claims import evaluate_claims, evaluate_interactions
 from uvms_dyn.campaign.engine import Tally, dask_client, run_tasks
@@ -162,6 +163,8 @@ def _analyse(
                 campaign.claims, statistics, joints, stand_ins, variants
             )
     statistics_path = report.write_statistics(directory, statistics)
-    figures = report.write_figures(directory, campaign, rows, pairs, metrics, statistics, points)
+    figures = campaign_figures.write_figures(
+        directory, campaign, rows, pairs, metrics, statistics, points
+    )
     report_path = report.write_report(directory, campaign, statistics, points, figures)
     return statistics_path, report_path
