@@ -26,6 +26,11 @@ is no chattering measure). The smooth form keeps U continuous at the price of
 partial compensation where |u_lin| ≲ δ, i.e. near joints with no static load.
 
 The model is an argument, never imported: ``uvms_control`` holds no plant.
+
+The law is compiled (``laws.COMPUTED_TORQUE``, :func:`uvms_control.laws.law_step`): per
+sample the controller writes its model's M and b into the law's state (:attr:`ComputedTorque.
+model_terms`) and runs it; a compiled closed loop writes them there from its compiled twin
+of the model (:mod:`uvms_dyn.experiment.oracle_kernel`) and runs the same law.
 """
 
 from __future__ import annotations
@@ -38,7 +43,8 @@ import numpy as np
 from uvms_dyn.errors import ControllerError
 from uvms_dyn.validate import vector
 
-from .base import NO_ESTIMATES, ControllerBase, register
+from .base import CompiledLawController, register
+from .laws import COMPENSATION_CODES, COMPUTED_TORQUE, CT_PARAMS, CT_STATE, CompiledLaw
 from .params import ControllerParams, PerJoint, option, per_joint
 
 
@@ -85,8 +91,8 @@ class ComputedTorqueParams(ControllerParams):
     deadband_smoothing: PerJoint = per_joint(0.1, "positive")
 
 
-class ComputedTorque(ControllerBase):
-    """The computed-torque oracle (see the module docstring).
+class ComputedTorque(CompiledLawController):
+    """The computed-torque oracle (see the module docstring); its law is ``laws.COMPUTED_TORQUE``.
 
     Args:
         params: :class:`ComputedTorqueParams`.
@@ -141,8 +147,30 @@ class ComputedTorque(ControllerBase):
         self.actuator_deadband = deadband
         omega_n, zeta = params.joint_values("omega_n", n), params.joint_values("zeta", n)
         self.Kp, self.Kd = omega_n**2, 2.0 * zeta * omega_n
-        self._compensation = params.deadband_compensation
-        self._smoothing = params.joint_values("deadband_smoothing", n)
+        constants = {
+            "compensation": COMPENSATION_CODES[params.deadband_compensation],
+            "kp": self.Kp,
+            "kd": self.Kd,
+            "gain": gain,
+            "deadband": deadband,
+            "smoothing": params.joint_values("deadband_smoothing", n),
+        }
+        state = CT_STATE.pack(n, n - 1, {"bias": 0.0, "mass": 0.0})
+        self._law = CompiledLaw(COMPUTED_TORQUE, CT_PARAMS.pack(n, 0, constants), state)
+        self._mass = CT_STATE.view(state, "mass", n, n - 1)
+        self._bias = CT_STATE.view(state, "bias", n, n - 1)
+
+    @property
+    def model_terms(self) -> tuple[np.ndarray, np.ndarray]:
+        """(M [N m per deg/s²] shape (n, n), b [N m] shape (n,)): views into the law's state.
+
+        The model's terms the next :func:`~uvms_control.laws.law_step` reads: a caller that
+        runs :attr:`compiled_law` itself writes them there before each sample.
+        """
+        return self._mass, self._bias
+
+    def _reset_states(self) -> None:
+        self._law.state[:] = 0.0
 
     def _context_vector(self, label: str, value: Any) -> np.ndarray:
         try:
@@ -158,13 +186,9 @@ class ComputedTorque(ControllerBase):
                 f"{self.name}: model.mass_matrix gave shape {M.shape} (expected "
                 f"{(self.n, self.n)}) and model.bias shape {b.shape} (expected {(self.n,)})"
             )
-        torque = M @ (eta_d_ddot + self.Kd * e_dot + self.Kp * e) + b
-        u_linear = torque / self.actuator_gain
-        if self._compensation == "sign":
-            u_linear = u_linear + self.actuator_deadband * np.sign(u_linear)
-        elif self._compensation == "smooth":
-            u_linear = u_linear + self.actuator_deadband * np.tanh(u_linear / self._smoothing)
-        return u_linear, NO_ESTIMATES
+        self._mass[:] = M
+        self._bias[:] = b
+        return super()._control(t, e, e_dot, eta_d_ddot, eta, eta_dot)
 
 
 register(

@@ -1,8 +1,8 @@
 """The built-in control laws as compiled kernels: one implementation of each law.
 
-``pid``, ``smc``, ``asmc_pid_fat`` and ``fat_zirkohi`` compute every sample with
-:func:`law_step`, whether they are called per sample from Python or advanced in chunks
-by a compiled closed loop. A law is a :class:`CompiledLaw`: its code, its constants
+``pid``, ``smc``, ``asmc_pid_fat``, ``fat_zirkohi`` and ``computed_torque`` compute every
+sample with :func:`law_step`, whether they are called per sample from Python or advanced in
+chunks by a compiled closed loop. A law is a :class:`CompiledLaw`: its code, its constants
 ``params`` and its states ``state``, two flat float64 arrays. The controller object
 packs both when it is built and exposes its states (``z``, ``P_hat``, ``rho_hat``) as
 views into ``state``, so :func:`law_step`'s in-place updates are what the object shows.
@@ -31,7 +31,18 @@ FAT_PARAMS       scalars m, omega [rad/s], sign, full_feedback (R-A), backward,
                  anti_windup; per joint k0, k1, p12, p22, rho0, boundary_layer,
                  step_P = Ts·λ1, leak_P = 1/(1 + Ts·λ1·σ)
 FAT_STATE        block P_hat
+CT_PARAMS        scalars compensation (0 sign, 1 smooth, 2 none); per joint kp = ω_n²,
+                 kd = 2ζω_n, gain λ [N m/V], deadband U₀ [V], smoothing δ [V]
+CT_STATE         per joint bias b [N m]; block mass M [N m per deg/s²], packed with
+                 m = n − 1 (an (n, n) block, row i for joint i)
 ===============  =========================================================================
+
+The model's terms. ``computed_torque`` has no states of its own: its CT_STATE holds the
+model's M(η) and b(η, η̇) at the sample, which whoever holds the model writes before each
+:func:`law_step` (the controller from its model object, per sample; a compiled loop from its
+compiled twin of the model, :mod:`uvms_dyn.experiment.oracle_kernel`). The law then computes
+U = λ⁻¹·(M·(η̈_d + kd·ė + kp·e) + b) plus the deadband compensation
+(:mod:`uvms_control.computed_torque`).
 
 One compiled signature: :func:`law_step` is compiled once, for int64 ``code`` and ``n``,
 float64 ``t``, bool ``first`` and 1-D C-contiguous float64 arrays, and cached on disk;
@@ -54,7 +65,7 @@ from numba import njit
 from uvms_dyn.errors import ControllerError
 from uvms_dyn.legendre import basis_into
 
-PID, SMC, ASMC_PID_FAT, FAT_ZIRKOHI = 1, 2, 3, 4
+PID, SMC, ASMC_PID_FAT, FAT_ZIRKOHI, COMPUTED_TORQUE = 1, 2, 3, 4, 5
 """The law codes of :class:`CompiledLaw`."""
 
 
@@ -62,7 +73,7 @@ class CompiledLaw(NamedTuple):
     """A control law in the form :func:`law_step` runs.
 
     Attributes:
-        code: One of PID, SMC, ASMC_PID_FAT, FAT_ZIRKOHI.
+        code: One of PID, SMC, ASMC_PID_FAT, FAT_ZIRKOHI, COMPUTED_TORQUE.
         params: The law's constants, float64, shape (p,), packed by the controller.
         state: The law's states, float64, shape (s,); :func:`law_step` advances it in
             place. The controller's state attributes are views into it.
@@ -199,9 +210,13 @@ FAT_PARAMS = Layout(
     vectors=("k0", "k1", "p12", "p22", "rho0", "boundary_layer", "step_P", "leak_P"),
 )
 FAT_STATE = Layout(blocks=("P_hat",))
+CT_PARAMS = Layout(scalars=("compensation",), vectors=("kp", "kd", "gain", "deadband", "smoothing"))
+CT_STATE = Layout(vectors=("bias",), blocks=("mass",))
 
 U_C_CODES = {"cancel": 0, "none": 1, "literal": 2}
 """``asmc_pid_fat``'s ``u_c`` option → its code in ASMC_PARAMS."""
+COMPENSATION_CODES = {"sign": 0, "smooth": 1, "none": 2}
+"""``computed_torque``'s ``deadband_compensation`` option → its code in CT_PARAMS."""
 
 # Constants the kernels read the layouts with (numba freezes them at compile time).
 _PID_P = (len(PID_PARAMS.scalars), len(PID_PARAMS.vectors))
@@ -243,6 +258,14 @@ _FAT_K0, _FAT_K1, _FAT_P12, _FAT_P22, _FAT_RHO0, _FAT_BOUNDARY, _FAT_STEP_P, _FA
 )
 _FAT_S = (len(FAT_STATE.scalars), len(FAT_STATE.vectors))
 _FAT_P_HAT = FAT_STATE.position("P_hat")
+
+_CT_P = (len(CT_PARAMS.scalars), len(CT_PARAMS.vectors))
+_CT_COMPENSATION = CT_PARAMS.position("compensation")
+_CT_KP, _CT_KD, _CT_GAIN, _CT_DEADBAND, _CT_SMOOTHING = (
+    CT_PARAMS.position(k) for k in ("kp", "kd", "gain", "deadband", "smoothing")
+)
+_CT_S = (len(CT_STATE.scalars), len(CT_STATE.vectors))
+_CT_BIAS, _CT_MASS = CT_STATE.position("bias"), CT_STATE.position("mass")
 
 
 # Inlined (as field_start in them): no specialisation per literal position.
@@ -437,6 +460,28 @@ def _fat(params, state, n, t, first, e, e_dot, eta_d_ddot, saturation, U, gamma,
 
 
 @njit(cache=True)
+def _computed_torque(params, state, n, e, e_dot, eta_d_ddot, U):
+    compensation = int(params[_CT_COMPENSATION])
+    kp = _vector(params, _CT_P, _CT_KP, n, 0)
+    kd = _vector(params, _CT_P, _CT_KD, n, 0)
+    gain = _vector(params, _CT_P, _CT_GAIN, n, 0)
+    deadband = _vector(params, _CT_P, _CT_DEADBAND, n, 0)
+    smoothing = _vector(params, _CT_P, _CT_SMOOTHING, n, 0)
+    bias = _vector(state, _CT_S, _CT_BIAS, n, n - 1)
+    mass = _block(state, _CT_S, _CT_MASS, n, n - 1)
+    for i in range(n):
+        torque = 0.0
+        for j in range(n):
+            torque += mass[i, j] * (eta_d_ddot[j] + kd[j] * e_dot[j] + kp[j] * e[j])
+        u_linear = (torque + bias[i]) / gain[i]
+        if compensation == 0:
+            u_linear += deadband[i] * np.sign(u_linear)
+        elif compensation == 1:
+            u_linear += deadband[i] * np.tanh(u_linear / smoothing[i])
+        U[i] = u_linear
+
+
+@njit(cache=True)
 def law_step(
     code, params, state, n, t, first, e, e_dot, eta_d_ddot, saturation,
     u_unsaturated, s, H_hat, rho_hat,
@@ -447,9 +492,10 @@ def law_step(
     ``state`` guarantees their layout; every other array has shape (n,).
 
     Args:
-        code: PID, SMC, ASMC_PID_FAT or FAT_ZIRKOHI (int).
+        code: PID, SMC, ASMC_PID_FAT, FAT_ZIRKOHI or COMPUTED_TORQUE (int).
         params: The law's packed constants (:class:`CompiledLaw`).
-        state: The law's packed states, advanced in place.
+        state: The law's packed states, advanced in place (COMPUTED_TORQUE: the model's
+            terms at this sample, read only; the module docstring).
         n: Joint count (int).
         t: Sample time [s].
         first: True on the first sample after construction or reset (the states are
@@ -460,9 +506,11 @@ def law_step(
         saturation: The previous sample's saturation signs (−1, 0, +1), for anti-windup
             (zeros on a first sample).
         u_unsaturated: Output: the control voltage before saturation [V].
-        s: Output: the sliding variable (``fat_zirkohi``: γ); NaN for ``pid``.
-        H_hat: Output: Ĥ [V]; NaN for ``pid`` and ``smc``.
-        rho_hat: Output: ρ̂ as used in U (``fat_zirkohi``: ρ0); NaN for ``pid`` and ``smc``.
+        s: Output: the sliding variable (``fat_zirkohi``: γ); NaN for ``pid`` and
+            ``computed_torque``.
+        H_hat: Output: Ĥ [V]; NaN for ``pid``, ``smc`` and ``computed_torque``.
+        rho_hat: Output: ρ̂ as used in U (``fat_zirkohi``: ρ0); NaN for ``pid``, ``smc`` and
+            ``computed_torque``.
     """
     if code == PID:
         _pid(params, state, n, first, e, e_dot, saturation, u_unsaturated)
@@ -483,5 +531,10 @@ def law_step(
             params, state, n, t, first, e, e_dot, eta_d_ddot, saturation,
             u_unsaturated, s, H_hat, rho_hat,
         )  # fmt: skip
+    elif code == COMPUTED_TORQUE:
+        _computed_torque(params, state, n, e, e_dot, eta_d_ddot, u_unsaturated)
+        s[:] = np.nan
+        H_hat[:] = np.nan
+        rho_hat[:] = np.nan
     else:
         raise ValueError("law_step: unknown law code")

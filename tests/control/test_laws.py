@@ -8,6 +8,7 @@ import uvms_control as uc
 from numba import njit, types
 from uvms_control import laws
 from uvms_control.laws import law_step
+from uvms_control.params import ControllerParams
 
 from uvms_dyn.errors import ControllerError, InputError
 
@@ -188,17 +189,16 @@ def test_synchronise_rejects_bad_input_and_controllers_without_a_law():
     pid.synchronise(1.0, good, good, np.full(2, np.nan), np.full(2, np.nan), np.full(2, np.nan))
     assert pid.diagnostics.s is None  # pid provides no s: the kernel's NaN is ignored
 
-    class Model:
-        def mass_matrix(self, eta):
-            return np.eye(2)
+    class Plain(uc.ControllerBase):  # a user's controller: no compiled law
+        name = "plain"
 
-        def bias(self, eta, eta_dot):
-            return np.zeros(2)
+        def _control(self, t, e, e_dot, eta_d_ddot, eta, eta_dot):
+            return e, uc.Estimates()
 
-    oracle = uc.make_controller("computed_torque", 2, 0.01, model=Model(), actuator_gain=[1, 1])
-    assert oracle.compiled_law is None
-    with pytest.raises(ControllerError, match="computed_torque: has no compiled law"):
-        oracle.synchronise(1.0, good, good, good, good, good)
+    plain = Plain(ControllerParams(), 2, 0.01)
+    assert plain.compiled_law is None
+    with pytest.raises(ControllerError, match="plain: has no compiled law"):
+        plain.synchronise(1.0, good, good, good, good, good)
 
 
 @pytest.mark.parametrize("case", ["pid", "asmc sigma m=6", "fat forward m=2"])
@@ -224,6 +224,38 @@ def test_state_attributes_are_views_into_the_law_state(case):
     for name in names:
         assert np.shares_memory(getattr(c, name), state)
         np.testing.assert_array_equal(getattr(c, name), before[name])
+
+
+def test_the_oracles_model_terms_are_views_into_its_law_state():
+    """computed_torque's law reads M and b from its state; a compiled loop writes them there."""
+
+    class Model:
+        def mass_matrix(self, eta):
+            return np.array([[2.0, 0.5], [0.5, 1.0]])
+
+        def bias(self, eta, eta_dot):
+            return np.array([0.3, -0.2])
+
+    oracle = uc.make_controller(
+        "computed_torque", 2, 0.01, model=Model(), actuator_gain=[0.5, 2.0], omega_n=3.0
+    )
+    law = oracle.compiled_law
+    mass, bias = oracle.model_terms
+    assert np.shares_memory(mass, law.state) and np.shares_memory(bias, law.state)
+    e, e_dot, eta_d_ddot = np.array([1.0, -2.0]), np.array([0.5, 0.25]), np.array([3.0, -1.0])
+    oracle(0.0, -e, -e_dot, uc.Reference(np.zeros(2), np.zeros(2), eta_d_ddot))
+    np.testing.assert_array_equal(mass, Model().mass_matrix(None))  # written by the call
+    written = Model().mass_matrix(None) @ (eta_d_ddot + 6.0 * e_dot + 9.0 * e) + bias
+    np.testing.assert_allclose(oracle.diagnostics.u_unsaturated, written / [0.5, 2.0], rtol=1e-12)
+    mass[:] = np.eye(2)  # as a compiled model writes its terms: the law reads them
+    outputs = [np.empty(2) for _ in range(4)]
+    law_step(law.code, law.params, law.state, 2, 0.01, False, e, e_dot, eta_d_ddot, np.zeros(2),
+             *outputs)  # fmt: skip
+    expected = (eta_d_ddot + 6.0 * e_dot + 9.0 * e + bias) / [0.5, 2.0]
+    np.testing.assert_allclose(outputs[0], expected, rtol=1e-12)
+    assert np.isnan(outputs[1:]).all()  # no s, Ĥ, ρ̂
+    oracle.reset()
+    assert oracle.compiled_law.state is law.state and not law.state.any()
 
 
 def laws_initial_state(c):

@@ -95,7 +95,10 @@ def test_the_chattering_paper_presets_agree_over_their_first_seconds(name, contr
 
 
 def test_a_controller_without_a_compiled_law_takes_the_python_path():
-    """computed_torque (an oracle with a Python model) runs, and both flags give one record."""
+    """A user's controller (examples/fourier_fat.py) runs, and both flags give one record.
+
+    (computed_torque runs compiled too: tests/experiment/test_oracle.py checks it per sample.)
+    """
     scenario = with_duration(load_scenario("paper_step1"), 2.0)
-    fast, reference = both_paths(scenario, "computed_torque", None)
+    fast, reference = both_paths(scenario, "examples.fourier_fat:fourier_fat", None)
     np.testing.assert_array_equal(fast.U, reference.U)

@@ -8,8 +8,11 @@ One controller sample k (t_k = k·T_s) is two compiled phases around the control
    normals, then quantisation) for the controlled joints, and the reference (η_d, η̇_d,
    η̈_d) at t_k: the step (ideal, or through its critically damped filter) or the sinusoid
    evaluated, or row k of a recorded table's precomputed samples;
-2. the law: a compiled law of :mod:`uvms_control.laws` inside :func:`run_samples`, or a
-   Python controller called between the two phases (any controller object);
+2. the law: a compiled law of :mod:`uvms_control.laws` inside :func:`run_samples` (for the
+   ``computed_torque`` oracle after its compiled model,
+   :func:`~uvms_dyn.experiment.oracle_kernel.model_terms_into`, has written M and b at the
+   measured state into the law's state), or a Python controller called between the two
+   phases (any controller object);
 3. :func:`apply`: the saturation bookkeeping (a controlled joint saturated longer than
    ``saturation_time`` diverges), the proportional voltage hold of the held joints
    U_h = clip(gain·(η_hold − η_h), ±U_max), the signed command of every joint, the log of
@@ -40,6 +43,7 @@ from numba import njit
 from uvms_control.laws import law_step
 
 from uvms_dyn.experiment.dp_kernel import dp_update, thrusts_into
+from uvms_dyn.experiment.oracle_kernel import model_terms_into
 from uvms_dyn.plant.kernels.advance import advance_sample, sample_scratch
 
 OK = 0
@@ -531,7 +535,7 @@ def _holding(tables, scratch, c, state, m, log, dp, dp_noise, currents, k, row, 
 
 
 @njit(cache=True, nogil=True)
-def run_samples(tables, c, state, m, log, law, k0, k1, last, noise, currents, dp, dp_noise):
+def run_samples(tables, c, state, m, log, law, oracle, k0, k1, last, noise, currents, dp, dp_noise):
     """Samples k0 … k1 − 1 with a compiled law of :mod:`uvms_control.laws`, in one call.
 
     Compiled with ``nogil=True``: the chunk releases the GIL, so a thread beside it (a Dask
@@ -546,6 +550,8 @@ def run_samples(tables, c, state, m, log, law, k0, k1, last, noise, currents, dp
         log: :class:`RunLog`, rows k0 … written (mod its length).
         law: The controller's (code, params, state) (:class:`uvms_control.laws.CompiledLaw`);
             its state is advanced in place.
+        oracle: The oracle's compiled model (:class:`~uvms_dyn.experiment.oracle_kernel.
+            OracleModel`, writing into the law's state; inactive for every other law).
         k0: First sample.
         k1: One past the last sample of the chunk.
         last: The run's last sample index (no plant step after it).
@@ -576,6 +582,8 @@ def run_samples(tables, c, state, m, log, law, k0, k1, last, noise, currents, dp
         status, joint = measure(c, state, noise[i], t, m)
         if status != OK:
             return status, k, joint
+        if oracle.active:
+            model_terms_into(oracle, m.measured, m.measured_dot)
         law_step(
             code, params, law_state, n, t, k == 0, m.error[0], m.error[1], m.reference[2],
             state.saturation, unsaturated, s, H_hat, rho_hat,

@@ -13,12 +13,16 @@ One run of a :class:`~uvms_dyn.experiment.scenario.Scenario` with one controller
 Everything but the controller runs compiled (:mod:`uvms_dyn.experiment.kernel`, on the
 plant of :class:`~uvms_dyn.plant.compiled.CompiledPlant`). A controller with a compiled
 law (``ctrl.compiled_law``: the built-in ``pid``, ``smc``, ``asmc_pid_fat``,
-``fat_zirkohi``) runs inside the kernel too, in chunks of at most :data:`CHUNK_STEPS`
-plant steps (tens of milliseconds; control comes back between chunks for Ctrl-C, the
-progress bar and a live view); the chunks do not depend on the wall time, so that a seed
-gives the same record on a busy machine. Any other controller (``computed_torque``, a user's)
-is called from Python once per sample between the kernel's two phases. Both paths run
-the same compiled phases, so they give the same record.
+``fat_zirkohi``, ``computed_torque``) runs inside the kernel too, in chunks of at most
+:data:`CHUNK_STEPS` plant steps (tens of milliseconds; control comes back between chunks for
+Ctrl-C, the progress bar and a live view); the chunks do not depend on the wall time, so that
+a seed gives the same record on a busy machine. Any other controller (a user's) is called from
+Python once per sample between the kernel's two phases. Both paths run the same compiled
+phases, so they give the same record; but for the oracle, whose model is Pinocchio's
+(:class:`~uvms_dyn.experiment.oracle.PaperUnitsPlant`) on the Python path and the compiled
+plant's (:mod:`uvms_dyn.experiment.oracle_kernel`) on the compiled one: the two agree per
+sample to round-off, and the deadband compensation's sign switches make whole runs drift apart
+from there.
 
 The actuator's continuous state x_act (spool position or lagged voltage) is part of the
 integrated state; its dead time is a FIFO of past commands
@@ -50,6 +54,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 from uvms_control import Reference
+from uvms_control.computed_torque import ComputedTorque
 
 from uvms_dyn.errors import (
     ControllerError,
@@ -63,6 +68,8 @@ from uvms_dyn.experiment.build import build_plant, make_controller_for, preset_n
 from uvms_dyn.experiment.dp_kernel import NOISE_WIDTH
 from uvms_dyn.experiment.dp_loop import VehicleSensorNoise, dp_loop, dp_samples
 from uvms_dyn.experiment.limits import estimate, size_text
+from uvms_dyn.experiment.oracle import PaperUnitsPlant
+from uvms_dyn.experiment.oracle_kernel import inactive_model
 from uvms_dyn.experiment.provenance import provenance
 from uvms_dyn.experiment.record import RunRecord
 from uvms_dyn.experiment.recorder import Recorder
@@ -190,6 +197,16 @@ class _Run:
         if model is not None and scenario.base.holding:
             known = CompiledPlant(model, simulation.integrator)
         self.dp = dp_loop(scenario, self.compiled, y[self.constants.q_start :][:nv], known)
+        # the oracle's law runs compiled with its model compiled (another model: per sample)
+        oracle = isinstance(ctrl, ComputedTorque)
+        model_compiled = oracle and isinstance(ctrl.model, PaperUnitsPlant)
+        self.oracle = (
+            ctrl.model.compiled(*ctrl.model_terms)
+            if model_compiled
+            else inactive_model(self.compiled.tables)
+        )
+        law = getattr(ctrl, "compiled_law", None)
+        self.law_compiled = law is not None and (model_compiled or not oracle)
         self.dp_noise = VehicleSensorNoise.from_scenario(scenario)
         self.recorder = Recorder(
             self.samples, nv, n, record_every, plant.plant.floating, int(plant.sizes[3])
@@ -227,7 +244,7 @@ class _Run:
         """Samples k0 … k1 − 1 with the controller's compiled law; (status, k, joint)."""
         status, k, joint = kernel.run_samples(
             self.compiled.tables, self.constants, self.state, self.measurement, self.log,
-            tuple(self.ctrl.compiled_law), k0, k1, self.samples - 1,
+            tuple(self.ctrl.compiled_law), self.oracle, k0, k1, self.samples - 1,
             self.sensor.normals(k1 - k0), self.currents(k0, k1), self.dp, self.dp_normals(k0, k1),
         )  # fmt: skip
         self.count = k + 1 if status == kernel.SATURATED else k
@@ -421,7 +438,7 @@ def simulate(
         leave=False,
         disable=not progress,
     )
-    use_law = compiled and getattr(ctrl, "compiled_law", None) is not None
+    use_law = compiled and run.law_compiled
     period = simulation.control_period
     recorder = run.recorder
     chunk = max(1, min(recorder.pending_limit, CHUNK_STEPS // max(simulation.substeps, 1)))

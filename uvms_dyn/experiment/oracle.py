@@ -4,7 +4,9 @@
 plant itself through :class:`PaperUnitsPlant`: the controlled rows of the joint-space
 dynamics in paper degrees, with the held joints at their hold angle and at rest. On a
 floating base the oracle measures the joints only: its model holds the vehicle at its
-set-point and at rest (the rows of a still base).
+set-point and at rest (the rows of a still base). :meth:`PaperUnitsPlant.compiled` gives its
+compiled twin, :class:`~uvms_dyn.experiment.oracle_kernel.OracleModel`, with which the
+compiled loop runs the oracle.
 """
 
 from __future__ import annotations
@@ -13,8 +15,11 @@ import math
 
 import numpy as np
 
+from uvms_dyn.experiment.oracle_kernel import OracleModel
 from uvms_dyn.experiment.scenario import Scenario
+from uvms_dyn.plant.compiled import CompiledPlant
 from uvms_dyn.plant.dynamics import ActuatedPlant
+from uvms_dyn.plant.kernels.plant import workspace
 
 
 class PaperUnitsPlant:
@@ -40,6 +45,7 @@ class PaperUnitsPlant:
 
     def __init__(self, plant: ActuatedPlant, scenario: Scenario):
         arm = scenario.arm.model
+        self._actuated = plant
         self._plant = plant.plant
         self._columns = np.array([arm.joint_index(name) for name in scenario.arm.controlled])
         self._map = arm.angle_map(self._columns)
@@ -60,6 +66,36 @@ class PaperUnitsPlant:
         valve = [p if p.model == "valve" else None for p in plant.actuators.params]
         self._valves = [valve[j] for j in self._columns]
         self._damping = np.array([p.pressure_gain if p else 0.0 for p in self._valves])
+        self._base_q = base_q
+
+    def compiled(self, mass: np.ndarray, bias: np.ndarray) -> OracleModel:
+        """This model as the compiled loop evaluates it, writing its terms into mass and bias.
+
+        Args:
+            mass: Where :func:`~uvms_dyn.experiment.oracle_kernel.model_terms_into` writes
+                M(η) [N m per deg/s²], float64, C-contiguous, shape (n, n) (the oracle's
+                :attr:`~uvms_control.computed_torque.ComputedTorque.model_terms`).
+            bias: Where it writes b(η, η̇) [N m], float64, shape (n,).
+        """
+        tables = CompiledPlant(self._actuated).tables
+        current = self._plant.water.current.velocity(0.0)  # bias()'s default t = 0
+        return OracleModel(
+            active=True,
+            tables=tables,
+            work=workspace(tables),
+            q=self._system_q.copy(),
+            v=np.zeros_like(self._system_v),
+            q_index=(self._columns + self._base_q).astype(np.int64),
+            v_index=self._rows.astype(np.int64),
+            joint=self._columns.astype(np.int64),
+            signs=np.array(self._signs, dtype=float),
+            offsets=np.array(self._map.offset, dtype=float),
+            damping=np.array(self._damping, dtype=float),
+            valve=np.array([0.0 if p is None else 1.0 for p in self._valves]),
+            current=np.array(current, dtype=float),
+            mass=mass,
+            bias=bias,
+        )
 
     def _state(self, eta: np.ndarray, eta_dot: np.ndarray | None) -> None:
         self._q[self._columns] = self._map.to_joint(eta)
