@@ -94,7 +94,7 @@ def test_the_chattering_paper_presets_agree_over_their_first_seconds(name, contr
         )
 
 
-def test_a_controller_without_a_compiled_law_takes_the_python_path():
+def test_a_controller_without_a_compiled_law_takes_the_python_path(fresh_registry):
     """A user's controller (examples/fourier_fat.py) runs, and both flags give one record.
 
     (computed_torque runs compiled too: tests/experiment/test_oracle.py checks it per sample.)

@@ -41,6 +41,11 @@ and its text measurements."""
 SMOOTHING = 1.0
 """Moving-average width of the time-series figures [s] (runs shorter than 10 widths: none)."""
 
+PLOT_BINS = 1000
+"""Bins of a time-series curve of the bound figures: a longer curve is drawn as its minimum and
+maximum in each of this many equal bins (:func:`_envelope`), more than the ~420 pixels of an
+axis is wide, so the figure shows what the whole line would fill."""
+
 Runs = Sequence[tuple[str, RunRecord]]
 """(label, record) of each run drawn in one figure."""
 
@@ -81,6 +86,48 @@ def _smoothed(values: np.ndarray, width: int) -> np.ndarray:
     return values if width <= 1 else uniform_filter1d(values, width, axis=0, mode="nearest")
 
 
+def _fixed_layout(figure: Any, rows: int, left: float = 0.9, gap: float = 0.9) -> None:
+    """Margins of a figure of ``rows`` × 2 axes, set in inches [in] (no ``tight_layout``).
+
+    Room for the suptitle and the axes' titles above, their tick labels and axis labels
+    below and to the left (``left``, and ``gap`` between the columns). A layout pass
+    (``tight_layout``) would measure every text once more before the drawing measures it
+    again: half of a bound figure's time.
+    """
+    width, height = figure.get_size_inches()
+    right, top, bottom, row_gap = 0.2, 0.75, 0.55, 0.85
+    axis_width = (width - left - right - gap) / 2
+    axis_height = (height - top - bottom - (rows - 1) * row_gap) / rows
+    figure.subplots_adjust(
+        left=left / width,
+        right=1.0 - right / width,
+        bottom=bottom / height,
+        top=1.0 - top / height,
+        wspace=gap / axis_width,
+        hspace=row_gap / axis_height,
+    )
+
+
+def _envelope(t: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A curve thinned to 2·:data:`PLOT_BINS` points: each bin's minimum and maximum.
+
+    Args:
+        t: Sample times [s], shape (N,).
+        values: The curve(s), shape (N,) or (N, n).
+
+    Returns:
+        (times, values): each bin's start time twice, shape (2·bins,), and its minimum then
+        its maximum (NaN where the bin has one), shape (2·bins,) or (2·bins, n); the inputs
+        themselves when N <= 2·:data:`PLOT_BINS`.
+    """
+    if t.shape[0] <= 2 * PLOT_BINS:
+        return t, values
+    starts = np.linspace(0, t.shape[0], PLOT_BINS, endpoint=False).astype(int)
+    low = np.minimum.reduceat(values, starts, axis=0)
+    high = np.maximum.reduceat(values, starts, axis=0)
+    return np.repeat(t[starts], 2), np.stack([low, high], axis=1).reshape(-1, *values.shape[1:])
+
+
 def bounds_figures(analysis: BoundsAnalysis, folder: Path) -> list[str]:
     """The figures of :data:`BOUNDS_FIGURES` (those that apply); returns the file names.
 
@@ -101,27 +148,35 @@ def bounds_figures(analysis: BoundsAnalysis, folder: Path) -> list[str]:
     smooth_label = f"{SMOOTHING:g} s moving average" if width > 1 else "unsmoothed"
     title = f"{analysis.scenario} / {analysis.controller} ({analysis.preset})"
 
-    def grid() -> tuple[Any, list[Any]]:
+    def grid(left: float = 0.9, gap: float = 0.9) -> tuple[Any, list[Any]]:
         rows = math.ceil(len(joints) / 2)
-        figure, axes = plt.subplots(rows, 2, figsize=(11, 3.2 * rows), squeeze=False, dpi=DPI)
+        # titles at the axes' top (nothing is drawn above them): matplotlib's search for
+        # decorations to lift them over measures every tick label again (a quarter of the time)
+        with plt.rc_context({"axes.titley": 1.0}):
+            figure, axes = plt.subplots(
+                rows, 2, figsize=(11, 3.2 * rows), squeeze=False, dpi=DPI
+            )
+        _fixed_layout(figure, rows, left, gap)
         for axis in axes.flat[len(joints) :]:
             axis.set_visible(False)
         return figure, list(axes.flat[: len(joints)])
 
     def save(figure: Any, name: str) -> None:
         figure.suptitle(title)
-        figure.tight_layout()
         figure.savefig(folder / name, dpi=DPI)
         plt.close(figure)
         names.append(name)
 
     if np.isfinite(analysis.H_hat).any():
         figure, axes = grid()
-        H_smooth = _smoothed(H_true, width)
+        t_shown, H_shown = _envelope(t, H_true)
+        _, H_smooth = _envelope(t, _smoothed(H_true, width))
+        _, H_hat = _envelope(t, analysis.H_hat)
         for i, axis in enumerate(axes):
-            axis.plot(t, H_true[:, i], lw=0.3, color="0.75", label="H true = U − η̈")
-            axis.plot(t, H_smooth[:, i], lw=1.0, color="C0", label=f"H true, {smooth_label}")
-            axis.plot(t, analysis.H_hat[:, i], lw=1.0, color="C1", label="Ĥ")
+            axis.plot(t_shown, H_shown[:, i], lw=0.3, color="0.75", label="H true = U − η̈")
+            axis.plot(t_shown, H_smooth[:, i], lw=1.0, color="C0",
+                      label=f"H true, {smooth_label}")  # fmt: skip
+            axis.plot(t_shown, H_hat[:, i], lw=1.0, color="C1", label="Ĥ")
             axis.axvline(analysis.transient, color="k", ls=":", lw=0.8)
             axis.set_title(joints[i])
             axis.set_xlabel("t [s]")
@@ -131,25 +186,27 @@ def bounds_figures(analysis: BoundsAnalysis, folder: Path) -> list[str]:
     if analysis.online is not None:
         figure, axes = grid()
         error = H_true - analysis.H_hat
-        error_rms = np.sqrt(_smoothed(error**2, width))
+        t_shown, error_shown = _envelope(t, np.maximum(np.abs(error), 1e-6))
+        _, error_rms = _envelope(t, np.maximum(np.sqrt(_smoothed(error**2, width)), 1e-6))
+        _, rho_hat = _envelope(t, np.maximum(analysis.rho_hat, 1e-6))
+        if analysis.floor is not None:
+            floor_rms = np.maximum(np.sqrt(_smoothed(analysis.floor.residual**2, width)), 1e-6)
+            t_floor, floor_rms = _envelope(analysis.floor.t, floor_rms)
         for i, axis in enumerate(axes):
-            axis.semilogy(t, np.maximum(np.abs(error[:, i]), 1e-6), lw=0.3, color="0.75",
-                          label="|H − Ĥ|")  # fmt: skip
-            axis.semilogy(t, np.maximum(error_rms[:, i], 1e-6), lw=1.0, color="C0",
+            axis.semilogy(t_shown, error_shown[:, i], lw=0.3, color="0.75", label="|H − Ĥ|")
+            axis.semilogy(t_shown, error_rms[:, i], lw=1.0, color="C0",
                           label=f"RMS of H − Ĥ, {smooth_label}")  # fmt: skip
             if analysis.floor is not None:
-                floor_rms = np.sqrt(_smoothed(analysis.floor.residual**2, width))
-                axis.semilogy(analysis.floor.t, np.maximum(floor_rms[:, i], 1e-6), lw=1.0,
-                              color="C2", label="RMS of best-fit ε_m")  # fmt: skip
-            axis.semilogy(t, np.maximum(analysis.rho_hat[:, i], 1e-6), lw=1.5, color="C1",
-                          label="ρ̂")  # fmt: skip
+                axis.semilogy(t_floor, floor_rms[:, i], lw=1.0, color="C2",
+                              label="RMS of best-fit ε_m")  # fmt: skip
+            axis.semilogy(t_shown, rho_hat[:, i], lw=1.5, color="C1", label="ρ̂")
             axis.axvline(analysis.transient, color="k", ls=":", lw=0.8)
             fraction = analysis.online.fraction_bounded[i]
             axis.set_title(f"{joints[i]}: |ε| <= ρ̂ on {100 * fraction:.1f} % after transient")
             axis.set_xlabel("t [s]")
         axes[0].legend(fontsize=7, loc="lower right")
         save(figure, BOUNDS_FIGURES[1])
-    figure, axes = grid()
+    figure, axes = grid(left=1.1, gap=1.25)  # log ticks such as 6×10⁰ beside a long label
     sweep = analysis.time_sweep
     for i, axis in enumerate(axes):
         for k, omega in enumerate(sweep.omegas):
@@ -170,20 +227,23 @@ def bounds_figures(analysis: BoundsAnalysis, folder: Path) -> list[str]:
     save(figure, BOUNDS_FIGURES[2])
     figure, axes = grid()
     groups = analysis.decomposition.groups()
-    averaged = np.array([_smoothed(groups[name], width) for name in GROUPS])  # (g, N, n)
+    # every stride-th sample of the moving averages (smooth over `width` samples): the areas
+    # stay stacked exactly, as an envelope's minima and maxima would not
+    stride = max(1, t.shape[0] // (2 * PLOT_BINS))
+    averaged = np.array([_smoothed(groups[name], width)[::stride] for name in GROUPS])  # (g, N, n)
     colours = [plt.get_cmap("tab10")(k) for k in range(len(GROUPS))]
-    H_smooth = _smoothed(H_true, width)
+    H_smooth = _smoothed(H_true, width)[::stride]
     for i, axis in enumerate(axes):
         values = averaged[:, :, i]
-        axis.stackplot(t, np.clip(values, 0.0, None), colors=colours, labels=GROUPS)
-        axis.stackplot(t, np.clip(values, None, 0.0), colors=colours)
-        axis.plot(t, H_smooth[:, i], "k", lw=0.8, label="H true")
+        axis.stackplot(t[::stride], np.clip(values, 0.0, None), colors=colours, labels=GROUPS)
+        axis.stackplot(t[::stride], np.clip(values, None, 0.0), colors=colours)
+        axis.plot(t[::stride], H_smooth[:, i], "k", lw=0.8, label="H true")
         axis.set_title(f"{joints[i]} ({smooth_label})")
         axis.set_xlabel("t [s]")
         axis.set_ylabel("[V = deg/s²]")
     axes[0].legend(fontsize=6, ncol=2, loc="upper right")
     save(figure, BOUNDS_FIGURES[3])
-    figure, axes = grid()
+    figure, axes = grid(left=1.25, gap=1.45)  # the terms' names label the bars
     rms = analysis.term_rms()
     for i, axis in enumerate(axes):
         values = [rms[name][i] for name in TERM_NAMES]
