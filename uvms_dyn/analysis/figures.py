@@ -153,9 +153,7 @@ def bounds_figures(analysis: BoundsAnalysis, folder: Path) -> list[str]:
         # titles at the axes' top (nothing is drawn above them): matplotlib's search for
         # decorations to lift them over measures every tick label again (a quarter of the time)
         with plt.rc_context({"axes.titley": 1.0}):
-            figure, axes = plt.subplots(
-                rows, 2, figsize=(11, 3.2 * rows), squeeze=False, dpi=DPI
-            )
+            figure, axes = plt.subplots(rows, 2, figsize=(11, 3.2 * rows), squeeze=False, dpi=DPI)
         _fixed_layout(figure, rows, left, gap)
         for axis in axes.flat[len(joints) :]:
             axis.set_visible(False)
