@@ -538,3 +538,43 @@ def law_step(
         rho_hat[:] = np.nan
     else:
         raise ValueError("law_step: unknown law code")
+
+
+@njit(cache=True)
+def law_along(
+    code, params, state, n, t, e, e_dot, eta_d_ddot, u_max, U, s, H_hat, rho_hat, states
+):  # fmt: skip
+    """:func:`law_step` at every sample of a run, as per-sample calls from a fresh start would.
+
+    Sample 0 is a first sample; each sample's anti-windup reads the previous one's saturation,
+    and U is saturated, both as :meth:`uvms_control.base.ControllerBase.__call__` does. The
+    arrays are trusted (no checks), as for :func:`law_step`.
+
+    Args:
+        code: The law's code, as for :func:`law_step`.
+        params: Its packed constants.
+        state: Its packed states, advanced in place from the state to replay from.
+        n: Joint count (int).
+        t: Sample times [s], shape (N,).
+        e: Errors e = η_d − η [deg], shape (N, n).
+        e_dot: ė [deg/s], shape (N, n).
+        eta_d_ddot: η̈_d [deg/s²], shape (N, n).
+        u_max: Voltage limit per joint [V], shape (n,).
+        U: Output: the saturated voltage [V], shape (N, n).
+        s: Output: :func:`law_step`'s ``s`` per sample, shape (N, n).
+        H_hat: Output: its ``H_hat``, shape (N, n).
+        rho_hat: Output: its ``rho_hat``, shape (N, n).
+        states: Output: ``state`` after each sample, shape (N, state size).
+    """
+    saturation = np.zeros(n)
+    unsaturated = np.empty(n)
+    for k in range(t.shape[0]):
+        law_step(
+            code, params, state, n, t[k], k == 0, e[k], e_dot[k], eta_d_ddot[k], saturation,
+            unsaturated, s[k], H_hat[k], rho_hat[k],
+        )  # fmt: skip
+        for i in range(n):
+            value = min(max(unsaturated[i], -u_max[i]), u_max[i])
+            U[k, i] = value
+            saturation[i] = np.sign(unsaturated[i] - value)
+        states[k] = state

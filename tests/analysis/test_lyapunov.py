@@ -6,10 +6,11 @@ import dataclasses
 
 import numpy as np
 import pytest
+import uvms_control as uc
 
 from uvms_dyn import legendre
 from uvms_dyn.analysis import fits
-from uvms_dyn.analysis.lyapunov import lyapunov, replay
+from uvms_dyn.analysis.lyapunov import controller_of, lyapunov, replay
 from uvms_dyn.errors import RunRecordError
 from uvms_dyn.experiment.loop import simulate
 from uvms_dyn.experiment.scenario import load_scenario, with_duration
@@ -54,6 +55,25 @@ def test_v_is_eq_21_with_the_best_fit_and_its_peak_error(record):
     rises = trace.rises()
     assert 0.0 <= rises["total"]["fraction_rising"] <= 1.0
     np.testing.assert_allclose(trace.V, trace.V_joint.sum(axis=1), rtol=1e-14)
+
+
+def test_the_compiled_replay_is_the_controller_called_at_every_sample(record):
+    """law_along's states are those of per-sample calls of the rebuilt controller, bit for bit."""
+    states = replay(record)
+    ctrl = controller_of(record)
+    for k in range(record.t.size):
+        ref = uc.Reference(record.eta_des[k], record.eta_des_dot[k], record.eta_des_ddot[k])
+        ctrl(float(record.t[k]), record.eta_measured[k], record.eta_dot_measured[k], ref)
+        if k % 101 == 0 or k == record.t.size - 1:
+            np.testing.assert_array_equal(states.P_hat[k], ctrl.diagnostics.P_hat)
+            np.testing.assert_array_equal(states.rho_hat[k], ctrl.diagnostics.rho_hat)
+
+
+def test_a_record_whose_samples_are_not_a_period_apart_is_refused(record):
+    t = record.t.copy()
+    t[30:] += 1e-3
+    with pytest.raises(RunRecordError, match=r"sample 30 \(t = 0\.301 s\) is 0\.011 s after"):
+        replay(dataclasses.replace(record, t=t))
 
 
 def test_a_record_the_controller_did_not_write_is_refused(record):

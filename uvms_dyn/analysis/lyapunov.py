@@ -13,10 +13,11 @@ basis φ(sin ωt) over the analysis window (:func:`uvms_dyn.analysis.fits.fit_ti
 is its own, V_i = ½ E_iᵀ P_i E_i + ‖p*_i − p̂_i‖²/(2 λ1_i): no s, a fixed ρ0.
 
 P̂ is not in the record (it would add (N, m+1, n) numbers); it is **replayed**: the
-controller is rebuilt from the record's parameters and called at every sample on the
-recorded measurements and reference, which reproduces its states exactly (the law is
-deterministic and sees nothing else). The replay is checked against the recorded U, s,
-Ĥ and ρ̂ sample by sample, so a record the replay cannot reproduce is refused.
+controller is rebuilt from the record's parameters and its compiled law run at every sample
+on the recorded measurements and reference, as calls once per sample would, which
+reproduces its states exactly (the law is deterministic and sees nothing else). The replay
+is checked against the recorded U, s, Ĥ and ρ̂ sample by sample, so a record the replay
+cannot reproduce is refused.
 
 The paper's proof claims V̇ <= −½EᵀQE <= 0. Along a sampled run V is evaluated at the
 controller samples; :class:`LyapunovTrace` reports the fraction of samples at which V rises
@@ -30,7 +31,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from uvms_control import Reference, make_controller
+from uvms_control import make_controller
+from uvms_control.laws import ASMC_STATE, FAT_STATE, law_along
 
 from uvms_dyn.analysis import fits
 from uvms_dyn.analysis.controller import controller_params
@@ -40,6 +42,8 @@ REPLAY_TOLERANCE = 1e-9
 """Largest |replayed − recorded| of U [V], s, Ĥ [V] and ρ̂ accepted (relative to 1 + |value|)."""
 FAT_CONTROLLERS = ("asmc_pid_fat", "fat_zirkohi")
 """The controllers whose V this module knows."""
+STATE_LAYOUTS = {"asmc_pid_fat": ASMC_STATE, "fat_zirkohi": FAT_STATE}
+"""Each FAT controller's packed law state (:mod:`uvms_control.laws`), where its P̂ is."""
 
 
 @dataclass(frozen=True)
@@ -143,48 +147,60 @@ def _overrides(params: Any) -> dict[str, Any]:
 
 
 def replay(record: Any) -> Replay:
-    """Call the rebuilt controller at every sample of the record; its states (module docstring).
+    """The rebuilt controller's law at every sample of the record; its states (module docstring).
+
+    The law runs compiled over the whole record (:func:`uvms_control.laws.law_along`: the same
+    :func:`~uvms_control.laws.law_step`, saturation and anti-windup as calling the controller
+    once per sample).
 
     Raises:
-        RunRecordError: not a FAT controller, or the replay departs from the recorded U, s,
-            Ĥ or ρ̂ (the message names the sample and the quantity).
+        RunRecordError: not a FAT controller, samples not one control period apart, or the
+            replay departs from the recorded U, s, Ĥ or ρ̂ (the message names the sample and
+            the quantity).
     """
     ctrl = controller_of(record)
+    where = record.path or "run record"
+    t = np.ascontiguousarray(record.t, dtype=float)
+    steps = np.diff(t)
+    uneven = np.flatnonzero(np.abs(steps - ctrl.Ts) > 1e-6 * ctrl.Ts)
+    if uneven.size:
+        k = int(uneven[0]) + 1
+        raise RunRecordError(
+            f"{where}: sample {k} (t = {t[k]:g} s) is {steps[k - 1]:g} s after the one before, "
+            f"not the control period {ctrl.Ts:g} s: the controller cannot be replayed"
+        )
     N, n = record.U.shape
-    m1 = ctrl.P_hat.shape[0]
-    P_hat = np.empty((N, m1, n))
-    rho_hat = np.empty((N, n))
-    s = np.empty((N, n))
+    law = ctrl.compiled_law
     error = np.empty((N, 2, n))
-    columns = {
-        "U": np.asarray(record.U, dtype=float),
-        "s": np.asarray(record.s, dtype=float),
-        "H_hat": np.asarray(record.H_hat, dtype=float),
-        "rho_hat": np.asarray(record.rho_hat, dtype=float),
-    }
-    for k in range(N):
-        ref = Reference(record.eta_des[k], record.eta_des_dot[k], record.eta_des_ddot[k])
-        u = ctrl(float(record.t[k]), record.eta_measured[k], record.eta_dot_measured[k], ref)
-        d = ctrl.diagnostics
-        replayed = {"U": u, "s": d.s, "H_hat": d.H_hat, "rho_hat": d.rho_hat}
-        for name, value in replayed.items():
-            recorded = columns[name][k]
-            if np.any(np.abs(value - recorded) > REPLAY_TOLERANCE * (1.0 + np.abs(recorded))):
-                raise RunRecordError(
-                    f"{record.path or 'run record'}: the replayed controller departs from the "
-                    f"record at sample {k} (t = {record.t[k]:g} s) in {name}: "
-                    f"{np.asarray(value).tolist()} vs {recorded.tolist()}"
-                )
-        P_hat[k] = d.P_hat
-        rho_hat[k] = d.rho_hat
-        s[k] = d.s
-        error[k, 0] = record.eta_des[k] - record.eta_measured[k]
-        error[k, 1] = record.eta_des_dot[k] - record.eta_dot_measured[k]
+    error[:, 0] = record.eta_des - record.eta_measured
+    error[:, 1] = record.eta_des_dot - record.eta_dot_measured
+    replayed = {name: np.empty((N, n)) for name in ("U", "s", "H_hat", "rho_hat")}
+    states = np.empty((N, law.state.size))
+    law_along(
+        law.code, law.params, law.state, n, t, np.ascontiguousarray(error[:, 0]),
+        np.ascontiguousarray(error[:, 1]), np.ascontiguousarray(record.eta_des_ddot, dtype=float),
+        np.ascontiguousarray(ctrl.u_max, dtype=float), replayed["U"], replayed["s"],
+        replayed["H_hat"], replayed["rho_hat"], states,
+    )  # fmt: skip
+    for name, value in replayed.items():
+        recorded = np.asarray(getattr(record, name), dtype=float)
+        agrees = np.abs(value - recorded) <= REPLAY_TOLERANCE * (1.0 + np.abs(recorded))
+        departs = np.flatnonzero(~agrees.all(axis=1))
+        if departs.size:
+            k = int(departs[0])
+            raise RunRecordError(
+                f"{where}: the replayed controller departs from the record at sample {k} "
+                f"(t = {t[k]:g} s) in {name}: {value[k].tolist()} vs {recorded[k].tolist()}"
+            )
+    m1 = ctrl.P_hat.shape[0]
+    start, stop = STATE_LAYOUTS[record.controller].offsets(n, m1 - 1)["P_hat"]
+    P_hat = states[:, start:stop].reshape(N, m1, n)
     lambda1 = ctrl.params.joint_values("lambda1", n)
     lambda2 = (
         ctrl.params.joint_values("lambda2", n) if hasattr(ctrl.params, "lambda2") else np.zeros(n)
     )
-    return Replay(P_hat, rho_hat, s, error, np.asarray(ctrl.P0), lambda1, lambda2)
+    return Replay(P_hat, replayed["rho_hat"], replayed["s"], error, np.asarray(ctrl.P0),
+                  lambda1, lambda2)  # fmt: skip
 
 
 def lyapunov(
