@@ -92,7 +92,7 @@ def _fixed_layout(figure: Any, rows: int, left: float = 0.9, gap: float = 0.9) -
     Room for the suptitle and the axes' titles above, their tick labels and axis labels
     below and to the left (``left``, and ``gap`` between the columns). A layout pass
     (``tight_layout``) would measure every text once more before the drawing measures it
-    again: half of a bound figure's time.
+    again: some 40 % of a bound figure's time.
     """
     width, height = figure.get_size_inches()
     right, top, bottom, row_gap = 0.2, 0.75, 0.55, 0.85

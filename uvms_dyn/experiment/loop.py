@@ -18,11 +18,11 @@ law (``ctrl.compiled_law``: the built-in ``pid``, ``smc``, ``asmc_pid_fat``,
 Ctrl-C, the progress bar and a live view); the chunks do not depend on the wall time, so that
 a seed gives the same record on a busy machine. Any other controller (a user's) is called from
 Python once per sample between the kernel's two phases. Both paths run the same compiled
-phases, so they give the same record; but for the oracle, whose model is Pinocchio's
+phases, so they give the same record, except for the oracle: its model is Pinocchio's
 (:class:`~uvms_dyn.experiment.oracle.PaperUnitsPlant`) on the Python path and the compiled
-plant's (:mod:`uvms_dyn.experiment.oracle_kernel`) on the compiled one: the two agree per
-sample to round-off, and the deadband compensation's sign switches make whole runs drift apart
-from there.
+plant's (:mod:`uvms_dyn.experiment.oracle_kernel`) on the compiled one. The two give the same
+voltage per sample to round-off, and the sign switches of the oracle's deadband compensation
+let whole runs drift apart from there.
 
 The actuator's continuous state x_act (spool position or lagged voltage) is part of the
 integrated state; its dead time is a FIFO of past commands

@@ -76,6 +76,10 @@ class PaperUnitsPlant:
                 M(η) [N m per deg/s²], float64, C-contiguous, shape (n, n) (the oracle's
                 :attr:`~uvms_control.computed_torque.ComputedTorque.model_terms`).
             bias: Where it writes b(η, η̇) [N m], float64, shape (n,).
+
+        Returns:
+            The active :class:`~uvms_dyn.experiment.oracle_kernel.OracleModel`, on tables of
+            its own of this model's plant, the water current of t = 0.
         """
         tables = CompiledPlant(self._actuated).tables
         current = self._plant.water.current.velocity(0.0)  # bias()'s default t = 0
