@@ -86,7 +86,7 @@ def _smoothed(values: np.ndarray, width: int) -> np.ndarray:
     return values if width <= 1 else uniform_filter1d(values, width, axis=0, mode="nearest")
 
 
-def _fixed_layout(figure: Any, rows: int, left: float = 0.9, gap: float = 0.9) -> None:
+def _fixed_layout(figure: Any, rows: int, left: float = 1.0, gap: float = 1.0) -> None:
     """Margins of a figure of ``rows`` × 2 axes, set in inches [in] (no ``tight_layout``).
 
     Room for the suptitle and the axes' titles above, their tick labels and axis labels
@@ -148,7 +148,7 @@ def bounds_figures(analysis: BoundsAnalysis, folder: Path) -> list[str]:
     smooth_label = f"{SMOOTHING:g} s moving average" if width > 1 else "unsmoothed"
     title = f"{analysis.scenario} / {analysis.controller} ({analysis.preset})"
 
-    def grid(left: float = 0.9, gap: float = 0.9) -> tuple[Any, list[Any]]:
+    def grid(left: float = 1.0, gap: float = 1.0) -> tuple[Any, list[Any]]:
         rows = math.ceil(len(joints) / 2)
         # titles at the axes' top (nothing is drawn above them): matplotlib's search for
         # decorations to lift them over measures every tick label again (a quarter of the time)
