@@ -40,8 +40,13 @@ def write_bounds(
     return target
 
 
-def write_bounds_files(analysis: BoundsAnalysis, folder: Path) -> list[str]:
-    """Write ``bounds.json`` and the figures into an existing folder; return the file names."""
+def write_bounds_summary(analysis: BoundsAnalysis, folder: Path) -> str:
+    """Write ``bounds.json`` (the analysis' summary) into an existing folder; return its name."""
     text = json.dumps(analysis.summary(), indent=2, allow_nan=False)
     (folder / "bounds.json").write_text(text + "\n")
-    return ["bounds.json", *bounds_figures(analysis, folder)]
+    return "bounds.json"
+
+
+def write_bounds_files(analysis: BoundsAnalysis, folder: Path) -> list[str]:
+    """Write ``bounds.json`` and the figures into an existing folder; return the file names."""
+    return [write_bounds_summary(analysis, folder), *bounds_figures(analysis, folder)]

@@ -21,6 +21,9 @@ def add_parser(commands: Any) -> None:
                         help="seconds-long runs: a smoke test of the pipeline, not results")
     parser.add_argument("--jobs", type=int, metavar="N",
                         help="worker processes (default: one per CPU core, at most 4)")
+    parser.add_argument("--bound-figures", action="store_true",
+                        help="also draw every run's bound figures into bounds/ (twice the "
+                        "time; uvms bounds RUN_DIR draws one run's)")
     add_arm_argument(parser)
     add_vehicle_argument(parser)
     add_allow_large_argument(parser)
@@ -46,6 +49,7 @@ def execute(args: argparse.Namespace) -> int:
         overrides=overrides, methods=methods_for_arm(args.arm),
         fixed_overrides=None if args.vehicle is None else fixed,
         vehicle=None if args.vehicle is None else scenario.base.model.name,
+        bound_figures=args.bound_figures,
     )  # fmt: skip
     print(text)
     print(f"report written to {Path(args.out) / 'report.md'}")

@@ -23,7 +23,7 @@ from threadpoolctl import threadpool_limits
 
 from uvms_dyn.analysis import summary
 from uvms_dyn.analysis.bounds import analyse
-from uvms_dyn.analysis.output import write_bounds_files
+from uvms_dyn.analysis.output import write_bounds_files, write_bounds_summary
 from uvms_dyn.errors import InputError, RunRecordError
 from uvms_dyn.reproduce.experiments import (
     PAGE_METHODS,
@@ -72,12 +72,14 @@ class FigureSpec(NamedTuple):
 
 
 def analysed_row(
-    outcome: RunOutcome, folder: Path
+    outcome: RunOutcome, folder: Path, bound_figures: bool = False
 ) -> tuple[str | None, tuple[list[float], list[float]] | None]:
     """Analyse one run into ``folder/bounds/<scenario>/<label>/``; return its table row.
 
     A diverged run is analysed up to its divergence; a run that cannot be analysed gets a
-    row that says why.
+    row that says why. The folder gets ``bounds.json``, and the bound figures too with
+    ``bound_figures`` (:func:`~uvms_dyn.analysis.figures.bounds_figures`: about half the CPU
+    time of a whole ``reproduce``; ``uvms bounds RUN_DIR`` draws them for one run).
 
     Returns:
         The row (:func:`uvms_dyn.analysis.summary.bounds_row`), or None for an outcome
@@ -93,7 +95,10 @@ def analysed_row(
         return summary.unanalysed_row(scenario, label, str(exc)), None
     target = folder / "bounds" / scenario / label
     target.mkdir(parents=True, exist_ok=True)
-    write_bounds_files(analysis, target)
+    if bound_figures:
+        write_bounds_files(analysis, target)
+    else:
+        write_bounds_summary(analysis, target)
     share = None
     if outcome.record.floating:
         share = (analysis.group_rms()["vehicle"].tolist(), analysis.rms_H_true().tolist())
@@ -107,13 +112,14 @@ def run_job(
     quick: bool,
     overrides: Sequence[str],
     progress: bool | None,
+    bound_figures: bool = False,
 ) -> RunResult:
     """Run, write, analyse and (for :data:`PAGE_METHODS`) page one method on one scenario."""
     outcome = run_method(folder, scenario_name, method, quick, overrides, progress)
     page = None
     if method in PAGE_METHODS and outcome.record is not None:
         page = playback_page(outcome.record.path)
-    row, share = analysed_row(outcome, folder)
+    row, share = analysed_row(outcome, folder, bound_figures)
     return RunResult(outcome, row, page, share)
 
 
@@ -145,6 +151,7 @@ def execute(
     jobs: int = 1,
     progress: bool | None = None,
     log: Callable[[str], None] = print,
+    bound_figures: bool = False,
 ) -> tuple[dict[RunKey, RunResult], list[str]]:
     """Run every task and draw every figure into ``folder``.
 
@@ -160,6 +167,7 @@ def execute(
         jobs: Worker processes (1: every job in this process, in order).
         progress: Progress lines of the runs (only with ``jobs=1``).
         log: Where one line per run and per playback page goes, as each run finishes.
+        bound_figures: Also draw each run's bound figures (:func:`analysed_row`).
 
     Returns:
         (scenario, label) → result in the order of ``tasks``, and the names of the figures
@@ -177,7 +185,7 @@ def execute(
         with pool:
             try:
                 return _schedule(pool, folder, order, tasks, figures, draw, quick, overrides,
-                                 progress if jobs == 1 else False, log)  # fmt: skip
+                                 progress if jobs == 1 else False, log, bound_figures)  # fmt: skip
             except BaseException:
                 pool.shutdown(wait=True, cancel_futures=True)
                 raise
@@ -194,10 +202,13 @@ def _schedule(
     overrides: Sequence[str],
     progress: bool | None,
     log: Callable[[str], None],
+    bound_figures: bool,
 ) -> tuple[dict[RunKey, RunResult], list[str]]:
     """Submit the runs in ``order``, each figure once its runs are done; collect the results."""
     runs = {
-        pool.submit(run_job, folder, name, method, quick, overrides, progress): (name, method.label)
+        pool.submit(
+            run_job, folder, name, method, quick, overrides, progress, bound_figures
+        ): (name, method.label)
         for name, method in order
     }
     done: dict[RunKey, RunResult] = {}

@@ -176,11 +176,13 @@ def reproduce(
     overrides: Sequence[str] = (),
     fixed_overrides: Sequence[str] | None = None,
     vehicle: str | None = None,
+    bound_figures: bool = False,
 ) -> tuple[str, dict[tuple[str, str], RunOutcome]]:
     """Run the paper's experiments and write ``out/report.md``, the figures and every run.
 
     The report ends with the bound validation of every run (true H against Ĥ and ρ̂,
-    details in ``out/bounds/``).
+    details in ``out/bounds/``: each run's ``bounds.json``, and its figures with
+    ``bound_figures``).
 
     The runs of :data:`PAGE_METHODS` also get a standalone playback page,
     ``<scenario>/<method>/playback.html``. The folder is built in a temporary sibling and
@@ -200,6 +202,8 @@ def reproduce(
             run too (into ``fixed_base/``) and set beside the vehicle's
             (:mod:`uvms_dyn.reproduce.vehicle`); None without.
         vehicle: The vehicle's name, for the report (with ``fixed_overrides``).
+        bound_figures: Also draw every run's bound figures into ``out/bounds/`` (about half
+            the CPU time; ``uvms bounds RUN_DIR`` draws one run's).
 
     Returns:
         (report markdown, outcomes).
@@ -223,6 +227,7 @@ def reproduce(
             workers,
             progress,
             lambda line: log(line.replace(str(staging), str(target))),
+            bound_figures,
         )
         outcomes = {key: result.outcome for key, result in results.items()}
         text = report_markdown(outcomes, methods, quick, figure_names)
@@ -232,7 +237,7 @@ def reproduce(
                 staging / "fixed_base",
                 [(name, method) for name in PAPER_SCENARIOS for method in methods],
                 (), draw_figure, quick, fixed_overrides, workers, progress,
-                lambda line: log(line.replace(str(staging), str(target))),
+                lambda line: log(line.replace(str(staging), str(target))), bound_figures,
             )  # fmt: skip
             text += "\n" + vehicle_markdown(
                 outcomes, {key: result.outcome for key, result in fixed.items()},
