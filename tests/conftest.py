@@ -26,9 +26,9 @@ def fresh_registry(monkeypatch):
     import sys
     import tempfile
 
-    from uvms_control import base
+    from uvms_control import registry
 
-    monkeypatch.setattr(base, "_REGISTRY", dict(base._REGISTRY))
+    monkeypatch.setattr(registry, "_REGISTRY", dict(registry._REGISTRY))
     monkeypatch.setattr(sys, "path", list(sys.path))
     before = set(sys.modules)
     yield

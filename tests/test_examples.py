@@ -55,16 +55,16 @@ def test_uvms_bounds_on_a_saved_run_imports_the_controller_again(
     in_the_repository, tmp_path, capsys
 ):
     """As in a new process: the run's provenance names the module to import."""
-    from uvms_control import base
+    from uvms_control import registry
 
     out = tmp_path / "runs"
     assert main(["run", "any_sine", "-c", FOURIER, "--duration", "3", "--out", str(out)]) == 0
-    del base._REGISTRY["fourier_fat"]
+    del registry._REGISTRY["fourier_fat"]
     for name in [m for m in sys.modules if m.split(".")[0] == "examples"]:
         del sys.modules[name]
     assert main(["bounds", str(out / FOURIER), "--orders", "2", "--out",
                  str(tmp_path / "bounds")]) == 0  # fmt: skip
-    assert "fourier_fat" in base._REGISTRY
+    assert "fourier_fat" in registry._REGISTRY
     assert json.loads((tmp_path / "bounds" / "bounds.json").read_text())["controller"] == (
         "fourier_fat")  # fmt: skip
 

@@ -17,20 +17,10 @@ its arm-reaction feedforward needs.
 """
 
 from . import asmc_pid_fat, computed_torque, dp_pid, fat_zirkohi, pid, rate_filter, smc
-from .base import (
-    Controller,
-    ControllerBase,
-    Diagnostics,
-    Estimates,
-    Reference,
-    controller_names,
-    make_controller,
-    preset_params,
-    register,
-    registered,
-)
+from .base import Controller, ControllerBase, Diagnostics, Estimates, Reference
 from .computed_torque import PaperUnitsModel
 from .rate_filter import RateFilter
+from .registry import controller_names, make_controller, preset_params, register, registered
 from .vehicle_base import (
     VehicleController,
     make_vehicle_controller,

@@ -57,7 +57,7 @@ from numba import njit
 
 from uvms_dyn.errors import ControllerError
 
-from .base import CompiledLawController, register
+from .base import CompiledLawController
 from .fat import stacked_p0
 from .laws import ASMC_PARAMS, ASMC_PID_FAT, ASMC_STATE, U_C_CODES, CompiledLaw, reach
 from .params import (
@@ -71,6 +71,7 @@ from .params import (
     weight_matrix,
 )
 from .presets import data_presets
+from .registry import register
 
 _PAPER_LITERAL_A = ((0.0, 1.0), (0.5, 0.1))
 

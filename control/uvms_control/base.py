@@ -1,4 +1,4 @@
-"""The controller protocol, the shared sampling/saturation logic, and the registry.
+"""The controller protocol and the shared sampling/saturation logic.
 
 A controller is built from its parameter dataclass, the joint count n and its
 sample period Ts, and is then called once per sample:
@@ -26,24 +26,21 @@ advance the states by one step Ts. Anti-windup, where a controller has
 integrators, uses the saturation of the previous sample (``Diagnostics.saturation``).
 
 The fast path. A controller whose law is one of the compiled kernels of
-:mod:`uvms_control.laws` (``pid``, ``smc``, ``asmc_pid_fat``, ``fat_zirkohi``) returns it
-from :attr:`ControllerBase.compiled_law`; every other controller (``computed_torque``, a
-user's) returns None and is called per sample. A compiled closed loop runs
+:mod:`uvms_control.laws` (``pid``, ``smc``, ``asmc_pid_fat``, ``fat_zirkohi``,
+``computed_torque``) returns it from :attr:`ControllerBase.compiled_law`; every other
+controller (a user's) returns None and is called per sample. A compiled closed loop runs
 :func:`~uvms_control.laws.law_step` on the law's arrays for a chunk of samples (the
 controller's own states advance in place), saturates as :meth:`ControllerBase.__call__`
 does, and then calls :meth:`ControllerBase.synchronise` with the chunk's last sample, after
 which the object is exactly as if it had been called at every sample.
 
-The registry maps controller names to classes and parameter presets;
-:func:`make_controller` is the one factory the simulator and scenarios use.
+Controllers are found by name in :mod:`uvms_control.registry`.
 """
 
 from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from collections.abc import Mapping
-from dataclasses import dataclass
 from typing import Any, ClassVar, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
@@ -423,114 +420,3 @@ class CompiledLawController(ControllerBase):
             e, e_dot, eta_d_ddot, self._saturation, u, s, H_hat, rho_hat,
         )  # fmt: skip
         return u, self._estimates(s, H_hat, rho_hat)
-
-
-@dataclass(frozen=True)
-class RegisteredController:
-    """A registry entry.
-
-    Attributes:
-        name: Registry name (``make_controller``'s first argument).
-        cls: The controller class.
-        presets: Preset name → parameter instance.
-        default_preset: The preset used when none is named.
-        context_arguments: Constructor keyword arguments that are not parameters
-            (e.g. the oracle's plant model), passed through by ``make_controller``.
-    """
-
-    name: str
-    cls: type[ControllerBase]
-    presets: Mapping[str, ControllerParams]
-    default_preset: str
-    context_arguments: tuple[str, ...] = ()
-
-
-_REGISTRY: dict[str, RegisteredController] = {}
-
-
-def register(
-    cls: type[ControllerBase],
-    presets: Mapping[str, ControllerParams],
-    default_preset: str,
-    context_arguments: tuple[str, ...] = (),
-) -> None:
-    """Add a controller class to the registry under ``cls.name``.
-
-    Raises:
-        ControllerError: The name is taken, or the default preset is not among the presets.
-    """
-    if cls.name in _REGISTRY:
-        raise ControllerError(f"controller {cls.name!r} is already registered")
-    if default_preset not in presets:
-        raise ControllerError(
-            f"{cls.name}: default preset {default_preset!r} not in {sorted(presets)}"
-        )
-    _REGISTRY[cls.name] = RegisteredController(
-        cls.name, cls, dict(presets), default_preset, context_arguments
-    )
-
-
-def controller_names() -> tuple[str, ...]:
-    """The registered controller names, sorted."""
-    return tuple(sorted(_REGISTRY))
-
-
-def registered(name: str) -> RegisteredController:
-    """The registry entry of a controller.
-
-    Raises:
-        ControllerError: Unknown name (the message lists the valid ones).
-    """
-    try:
-        return _REGISTRY[name]
-    except (KeyError, TypeError):
-        raise ControllerError(
-            f"unknown controller {name!r}; valid controllers: {', '.join(controller_names())}"
-        ) from None
-
-
-def preset_params(name: str, preset: str | None = None, **overrides: Any) -> ControllerParams:
-    """The parameters of a preset, with optional overrides.
-
-    Args:
-        name: Controller name.
-        preset: Preset name, or None for the controller's default preset.
-        **overrides: Parameter names to values (validated; unknown names rejected).
-
-    Raises:
-        ControllerError: Unknown controller, preset or parameter, or an invalid value.
-    """
-    entry = registered(name)
-    preset = entry.default_preset if preset is None else preset
-    if preset not in entry.presets:
-        raise ControllerError(
-            f"{name}: unknown preset {preset!r}; valid presets: {', '.join(sorted(entry.presets))}"
-        )
-    return entry.presets[preset].with_overrides(overrides)
-
-
-def make_controller(
-    name: str, n: int, Ts: float, preset: str | None = None, **overrides: Any
-) -> ControllerBase:
-    """Build a registered controller.
-
-    Args:
-        name: Controller name, one of :func:`controller_names`.
-        n: Number of controlled joints.
-        Ts: Sample period [s].
-        preset: Parameter preset, or None for the controller's default.
-        **overrides: Parameter overrides (numbers, per-joint sequences, option
-            names), plus the controller's context arguments (only
-            ``computed_torque``: ``model``, ``actuator_gain`` and ``actuator_deadband``).
-
-    Returns:
-        A ready controller (already reset).
-
-    Raises:
-        ControllerError: Unknown controller, preset, parameter or option, or
-            invalid values (each message names what was wrong).
-    """
-    entry = registered(name)
-    context = {key: overrides.pop(key) for key in entry.context_arguments if key in overrides}
-    params = preset_params(name, preset, **overrides)
-    return entry.cls(params, n, Ts, **context)

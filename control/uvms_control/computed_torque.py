@@ -43,9 +43,10 @@ import numpy as np
 from uvms_dyn.errors import ControllerError
 from uvms_dyn.validate import vector
 
-from .base import CompiledLawController, register
+from .base import CompiledLawController
 from .laws import COMPENSATION_CODES, COMPUTED_TORQUE, CT_PARAMS, CT_STATE, CompiledLaw
 from .params import ControllerParams, PerJoint, option, per_joint
+from .registry import register
 
 
 @runtime_checkable

@@ -43,7 +43,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from .base import CompiledLawController, register
+from .base import CompiledLawController
 from .fat import stacked_p0
 from .laws import FAT_PARAMS, FAT_STATE, FAT_ZIRKOHI, CompiledLaw
 from .params import (
@@ -57,6 +57,7 @@ from .params import (
     weight_matrix,
 )
 from .presets import data_presets
+from .registry import register
 
 
 @dataclass(frozen=True)

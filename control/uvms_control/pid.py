@@ -31,9 +31,10 @@ from typing import ClassVar
 
 import numpy as np
 
-from .base import CompiledLawController, register
+from .base import CompiledLawController
 from .laws import PID, PID_PARAMS, PID_STATE, CompiledLaw
 from .params import ControllerParams, PerJoint, option, per_joint
+from .registry import register
 
 
 @dataclass(frozen=True)

@@ -24,9 +24,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from .base import CompiledLawController, register
+from .base import CompiledLawController
 from .laws import SMC, SMC_PARAMS, SMC_STATE, CompiledLaw
 from .params import ControllerParams, PerJoint, option, per_joint
+from .registry import register
 
 
 @dataclass(frozen=True)

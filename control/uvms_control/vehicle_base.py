@@ -37,8 +37,8 @@ import numpy as np
 
 from uvms_dyn.errors import ControllerError, did_you_mean
 
-from .base import controller_names
 from .params import ParameterSet
+from .registry import controller_names
 
 
 @runtime_checkable

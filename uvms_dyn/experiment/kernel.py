@@ -27,7 +27,7 @@ Status codes (returned with the joint concerned, −1 for the vehicle): :data:`O
 :data:`NON_FINITE`, :data:`BEYOND_LIMITS`, :data:`SATURATED`, :data:`LAW_NON_FINITE`,
 :data:`OUTSIDE_POOL`.
 
-The plant's state is y = [q, v, x_act] of the system (:class:`~uvms_dyn.plant.dynamics.
+The plant's state is y = [q, v, x_act] of the system (:class:`~uvms_dyn.plant.actuated.
 ActuatedPlant`): on a fixed base q and v are the arm's; on a floating base they start with
 the vehicle's pose (7) and twist (6), and :class:`LoopConstants` says where the arm's
 entries start.
