@@ -1,7 +1,7 @@
 """Where the start-up of ``uvms run paper_sine -c asmc_pid_fat --duration 1`` goes.
 
 Printed, in one run on this machine under its current load (shown), each figure the best of
-``--repeat`` fresh processes (wall and CPU = user + system [s]):
+``--repeat`` fresh processes (wall and CPU = user + system [s]; the whole processes take turns):
 
 * **whole processes, side by side**: an empty interpreter, ``import numpy``, ``import
   pinocchio, numba``, the same plus numba's first dispatch (a trivial cached kernel: numba
@@ -121,19 +121,25 @@ def python(source: str, folder: Path, *args: str) -> subprocess.CompletedProcess
     )  # fmt: skip
 
 
-def process_times(source: str, folder: Path, repeat: int) -> tuple[float, float]:
-    """The best wall and CPU time [s] of ``repeat`` fresh processes running ``source``."""
-    walls, cpus = [], []
+def process_times(folder: Path, repeat: int) -> dict[str, tuple[float, float]]:
+    """Label → the best wall and CPU time [s] of ``repeat`` fresh processes of its source.
+
+    The processes take turns (one of each label per round), so that a change of the
+    machine's load during the benchmark falls on every label alike.
+    """
+    walls: dict[str, list[float]] = {label: [] for label in PROCESSES}
+    cpus: dict[str, list[float]] = {label: [] for label in PROCESSES}
     for _ in range(repeat):
-        before, wall = os.times(), time.perf_counter()
-        python(source, folder)
-        walls.append(time.perf_counter() - wall)
-        after = os.times()
-        cpus.append(
-            after.children_user - before.children_user
-            + after.children_system - before.children_system
-        )
-    return min(walls), min(cpus)
+        for label, source in PROCESSES.items():
+            before, wall = os.times(), time.perf_counter()
+            python(source, folder)
+            walls[label].append(time.perf_counter() - wall)
+            after = os.times()
+            cpus[label].append(
+                after.children_user - before.children_user
+                + after.children_system - before.children_system
+            )
+    return {label: (min(walls[label]), min(cpus[label])) for label in PROCESSES}
 
 
 def inside(folder: Path, repeat: int) -> dict:
@@ -158,8 +164,7 @@ def main() -> None:
         python("import trivial; trivial.trivial(1.0)", folder)  # compile and cache it once
         python(f"from uvms_dyn.cli import main; main({RUN!r})", folder)  # warm uvms' cache
         print(f"{'whole process':<36}{'wall s':>8}{'CPU s':>8}")
-        for label, source in PROCESSES.items():
-            wall, cpu = process_times(source, folder, args.repeat)
+        for label, (wall, cpu) in process_times(folder, args.repeat).items():
             print(f"{label:<36}{wall:8.3f}{cpu:8.3f}")
         run = inside(folder, args.repeat)
         print(f"\n{'inside one uvms run':<60}{'wall s':>8}{'CPU s':>8}")
