@@ -40,6 +40,23 @@ class RegisteredController:
 _REGISTRY: dict[str, RegisteredController] = {}
 
 
+def check_registration(
+    name: str, presets: Mapping[str, Any], default_preset: str, taken: Mapping[str, Any]
+) -> None:
+    """Check a new registry entry: ``name`` not in ``taken``, ``default_preset`` in ``presets``.
+
+    The joint controllers' registry and the vehicle controllers'
+    (:mod:`uvms_control.vehicle_base`) check their entries with it.
+
+    Raises:
+        ControllerError: The name is taken, or the default preset is not among the presets.
+    """
+    if name in taken:
+        raise ControllerError(f"controller {name!r} is already registered")
+    if default_preset not in presets:
+        raise ControllerError(f"{name}: default preset {default_preset!r} not in {sorted(presets)}")
+
+
 def register(
     cls: type[ControllerBase],
     presets: Mapping[str, ControllerParams],
@@ -51,12 +68,7 @@ def register(
     Raises:
         ControllerError: The name is taken, or the default preset is not among the presets.
     """
-    if cls.name in _REGISTRY:
-        raise ControllerError(f"controller {cls.name!r} is already registered")
-    if default_preset not in presets:
-        raise ControllerError(
-            f"{cls.name}: default preset {default_preset!r} not in {sorted(presets)}"
-        )
+    check_registration(cls.name, presets, default_preset, _REGISTRY)
     _REGISTRY[cls.name] = RegisteredController(
         cls.name, cls, dict(presets), default_preset, context_arguments
     )

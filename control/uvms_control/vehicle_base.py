@@ -38,7 +38,7 @@ import numpy as np
 from uvms_dyn.errors import ControllerError, did_you_mean
 
 from .params import ParameterSet
-from .registry import controller_names
+from .registry import check_registration, controller_names
 
 
 @runtime_checkable
@@ -101,12 +101,7 @@ def register_vehicle_controller(
     Raises:
         ControllerError: The name is taken, or the default preset is not among the presets.
     """
-    if cls.name in _REGISTRY:
-        raise ControllerError(f"controller {cls.name!r} is already registered")
-    if default_preset not in presets:
-        raise ControllerError(
-            f"{cls.name}: default preset {default_preset!r} not in {sorted(presets)}"
-        )
+    check_registration(cls.name, presets, default_preset, _REGISTRY)
     _REGISTRY[cls.name] = RegisteredVehicleController(cls.name, cls, dict(presets), default_preset)
 
 

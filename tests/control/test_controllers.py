@@ -700,6 +700,20 @@ def test_registry_lists_every_controller():
     assert set(uc.registered("fat_zirkohi").presets) == {"paper", "pool", "sim"}
 
 
+def test_both_registries_refuse_a_taken_name_and_an_absent_default_preset():
+    from uvms_control.dp_pid import DpPid
+    from uvms_control.pid import Pid
+    from uvms_control.vehicle_base import register_vehicle_controller
+
+    joint, vehicle = uc.registered("pid"), uc.vehicle_base.registered_vehicle_controller("dp_pid")
+    with pytest.raises(ControllerError, match="controller 'pid' is already registered"):
+        uc.register(Pid, joint.presets, joint.default_preset)
+    with pytest.raises(ControllerError, match="controller 'dp_pid' is already registered"):
+        register_vehicle_controller(DpPid, vehicle.presets, vehicle.default_preset)
+    with pytest.raises(ControllerError, match="fresh: default preset 'sim' not in \\['paper'\\]"):
+        uc.registry.check_registration("fresh", {"paper": None}, "sim", {})
+
+
 def random_inputs(n, count, seed):
     rng = np.random.default_rng(seed)
     return [
