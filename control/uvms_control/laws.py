@@ -540,6 +540,22 @@ def law_step(
         raise ValueError("law_step: unknown law code")
 
 
+@njit(cache=True, inline="always")
+def saturate_into(unsaturated, u_max, U, saturation):
+    """U = clip(unsaturated, ±u_max) and its saturation signs, as ``ControllerBase.__call__``.
+
+    Args:
+        unsaturated: The law's voltage before saturation [V], shape (n,).
+        u_max: Voltage limit per joint [V], shape (n,).
+        U: Output: the saturated voltage [V], shape (n,).
+        saturation: Output: sign(unsaturated − U) (−1, 0, +1), shape (n,).
+    """
+    for i in range(unsaturated.shape[0]):
+        value = min(max(unsaturated[i], -u_max[i]), u_max[i])
+        U[i] = value
+        saturation[i] = np.sign(unsaturated[i] - value)
+
+
 @njit(cache=True)
 def law_along(
     code, params, state, n, t, e, e_dot, eta_d_ddot, u_max, U, s, H_hat, rho_hat, states
@@ -573,8 +589,5 @@ def law_along(
             code, params, state, n, t[k], k == 0, e[k], e_dot[k], eta_d_ddot[k], saturation,
             unsaturated, s[k], H_hat[k], rho_hat[k],
         )  # fmt: skip
-        for i in range(n):
-            value = min(max(unsaturated[i], -u_max[i]), u_max[i])
-            U[k, i] = value
-            saturation[i] = np.sign(unsaturated[i] - value)
+        saturate_into(unsaturated, u_max, U[k], saturation)
         states[k] = state

@@ -40,7 +40,7 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
-from uvms_control.laws import law_step
+from uvms_control.laws import law_step, saturate_into
 
 from uvms_dyn.experiment.dp_kernel import dp_update, thrusts_into
 from uvms_dyn.experiment.oracle_kernel import model_terms_into
@@ -537,9 +537,7 @@ def run_samples(tables, c, state, m, log, law, oracle, k0, k1, last, noise, curr
         for j in range(n):
             if not math.isfinite(unsaturated[j]):
                 return LAW_NON_FINITE, k, j
-            value = min(max(unsaturated[j], -c.control_u_max[j]), c.control_u_max[j])
-            u[j] = value
-            saturation[j] = np.sign(unsaturated[j] - value)
+        saturate_into(unsaturated, c.control_u_max, u, saturation)
         status, joint = apply_with(
             tables, scratch, c, state, m, log, k, t, u, saturation, s, H_hat, rho_hat,
             currents[i * rows : (i + 1) * rows], k == last, dp, dp_noise,
