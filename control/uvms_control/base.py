@@ -51,8 +51,9 @@ from uvms_dyn.validate import positive, vector
 from .laws import CompiledLaw, law_step
 from .params import ControllerParams
 
-_TIME_TOLERANCE = 1e-6
-"""Allowed relative deviation of a call's time step from Ts."""
+SAMPLE_TIME_TOLERANCE = 1e-6
+"""Allowed relative deviation of a sample's time step from Ts (a controller's call; the
+Lyapunov replay of a record, :mod:`uvms_dyn.analysis.lyapunov`)."""
 
 
 def checked_sample_time(
@@ -81,7 +82,7 @@ def checked_sample_time(
         raise InputError(f"{name}: t = {t}, expected a finite time [s]")
     if previous is not None:
         step = t - previous
-        if abs(step - period) > _TIME_TOLERANCE * period:
+        if abs(step - period) > SAMPLE_TIME_TOLERANCE * period:
             raise ControllerError(
                 f"{name}: called at t = {t!r} s after t = {previous!r} s "
                 f"(step {step!r} s); this controller integrates its states with "

@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 from uvms_control import make_controller
+from uvms_control.base import SAMPLE_TIME_TOLERANCE
 from uvms_control.laws import ASMC_STATE, FAT_STATE, law_along
 
 from uvms_dyn.analysis import fits
@@ -162,7 +163,7 @@ def replay(record: Any) -> Replay:
     where = record.path or "run record"
     t = np.ascontiguousarray(record.t, dtype=float)
     steps = np.diff(t)
-    uneven = np.flatnonzero(np.abs(steps - ctrl.Ts) > 1e-6 * ctrl.Ts)
+    uneven = np.flatnonzero(np.abs(steps - ctrl.Ts) > SAMPLE_TIME_TOLERANCE * ctrl.Ts)
     if uneven.size:
         k = int(uneven[0]) + 1
         raise RunRecordError(
